@@ -1,0 +1,186 @@
+"""Read point clouds and meshes into one `Cloud` value.
+
+PLY (ASCII and binary, with the datasets' ``segm`` vertex property) is read with plyfile;
+PCD and XYZ with Open3D's point-cloud reader; OBJ, STL and OFF with Open3D's mesh reader
+(their vertices become the points and their triangles the faces; `sample_surface` turns a
+mesh into an evenly sampled cloud when the vertices are too sparse).
+"""
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from plyfile import PlyData
+
+from .errors import PtoolError
+
+POINT_FORMATS = (".pcd", ".xyz", ".xyzn", ".pts")
+MESH_FORMATS = (".obj", ".stl", ".off")
+FORMATS = (".ply",) + POINT_FORMATS + MESH_FORMATS
+
+
+@dataclass(frozen=True, eq=False)
+class Cloud:
+    """A point cloud, optionally with normals, a triangle mesh and a segmentation.
+
+    Attributes
+    ----------
+    points : (n, 3) float64, metres
+    normals : (n, 3) float64 unit vectors, or None
+    faces : (k, 3) int64 indices into ``points``, or None
+    segments : (n,) int64 segment id per point, or None
+    """
+
+    points: np.ndarray
+    normals: np.ndarray | None = None
+    faces: np.ndarray | None = None
+    segments: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+
+def load_cloud(path: str | Path) -> Cloud:
+    """Read a point cloud or mesh file into a `Cloud`.
+
+    Raises `PtoolError` naming the file for a missing, empty, unreadable or truncated file,
+    an unknown extension, or non-finite coordinates.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise PtoolError(f"{path}: file not found")
+    if path.stat().st_size == 0:
+        raise PtoolError(f"{path}: file is empty")
+    suffix = path.suffix.lower()
+    if suffix == ".ply":
+        cloud = _read_ply(path)
+    elif suffix in POINT_FORMATS:
+        cloud = _read_o3d_points(path)
+    elif suffix in MESH_FORMATS:
+        cloud = _read_o3d_mesh(path)
+    else:
+        raise PtoolError(f"{path}: unknown extension '{suffix}'; readable: {', '.join(FORMATS)}")
+    return validated(cloud, str(path))
+
+
+def validated(cloud: Cloud, name: str) -> Cloud:
+    """Check shapes and finiteness of a `Cloud`; ``name`` labels the error messages."""
+    pts = np.asarray(cloud.points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise PtoolError(f"{name}: points must have shape (n, 3), got {pts.shape}")
+    if len(pts) == 0:
+        raise PtoolError(f"{name}: no points")
+    bad = ~np.isfinite(pts).all(axis=1)
+    if bad.any():
+        raise PtoolError(f"{name}: {bad.sum()} of {len(pts)} points have NaN or infinite "
+                         "coordinates; clean the file or drop those points")
+    n = len(pts)
+    for field in ("normals", "segments"):
+        value = getattr(cloud, field)
+        if value is not None and len(value) != n:
+            raise PtoolError(f"{name}: {field} has {len(value)} rows for {n} points")
+    if cloud.faces is not None and len(cloud.faces) and (cloud.faces.max() >= n or cloud.faces.min() < 0):
+        raise PtoolError(f"{name}: faces index vertices outside 0..{n - 1}")
+    return Cloud(pts, cloud.normals, cloud.faces, cloud.segments)
+
+
+def _read_ply(path: Path) -> Cloud:
+    try:
+        ply = PlyData.read(str(path))
+        vertex = ply["vertex"]
+        names = vertex.data.dtype.names
+        points = np.column_stack([vertex[c] for c in "xyz"]).astype(np.float64)
+        normals = None
+        if {"nx", "ny", "nz"} <= set(names):
+            normals = np.column_stack([vertex[c] for c in ("nx", "ny", "nz")]).astype(np.float64)
+        segments = np.asarray(vertex["segm"], dtype=np.int64) if "segm" in names else None
+        faces = None
+        if "face" in ply and ply["face"].count:
+            prop = ply["face"].data.dtype.names[0]
+            faces = _triangulate(ply["face"][prop])
+    except PtoolError:
+        raise
+    except Exception as exc:  # plyfile raises many types for malformed or truncated files
+        raise PtoolError(f"{path}: cannot read PLY ({exc}); the file may be truncated or corrupt") from exc
+    return Cloud(points, normals, faces, segments)
+
+
+def _triangulate(polygons) -> np.ndarray:
+    """Fan-triangulate a sequence of vertex-index polygons into (k, 3) int64 triangles."""
+    lengths = np.fromiter((len(p) for p in polygons), dtype=np.int64, count=len(polygons))
+    if (lengths == 3).all():
+        return np.vstack(polygons).astype(np.int64)
+    tris = [(p[0], p[i], p[i + 1]) for p in polygons for i in range(1, len(p) - 1)]
+    return np.asarray(tris, dtype=np.int64).reshape(-1, 3)
+
+
+def _read_o3d_points(path: Path) -> Cloud:
+    import open3d as o3d
+
+    fmt = "xyz" if path.suffix.lower() in (".xyz", ".pts") else "auto"
+    pcd = o3d.io.read_point_cloud(str(path), format=fmt)
+    if not pcd.has_points():
+        raise PtoolError(f"{path}: no points could be read; check the file is a valid "
+                         f"{path.suffix} point cloud")
+    normals = np.asarray(pcd.normals, dtype=np.float64) if pcd.has_normals() else None
+    return Cloud(np.asarray(pcd.points, dtype=np.float64), normals)
+
+
+def _read_o3d_mesh(path: Path) -> Cloud:
+    import open3d as o3d
+
+    mesh = o3d.io.read_triangle_mesh(str(path))
+    if not mesh.has_vertices():
+        raise PtoolError(f"{path}: no vertices could be read; check the file is a valid "
+                         f"{path.suffix} mesh")
+    mesh.remove_duplicated_vertices()
+    faces = np.asarray(mesh.triangles, dtype=np.int64) if mesh.has_triangles() else None
+    return Cloud(np.asarray(mesh.vertices, dtype=np.float64), None, faces)
+
+
+def sample_surface(cloud: Cloud, n: int, seed: int = 0) -> Cloud:
+    """Sample ``n`` points uniformly by area over the cloud's triangles.
+
+    Segment ids are carried over from each triangle's first vertex. Raises `PtoolError` when
+    the cloud has no faces.
+    """
+    if cloud.faces is None or len(cloud.faces) == 0:
+        raise PtoolError("cannot sample a surface: the mesh has no faces")
+    rng = np.random.default_rng(seed)
+    tri = cloud.points[cloud.faces]                         # (k, 3, 3)
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    if not area.sum() > 0:
+        raise PtoolError("cannot sample a surface: every face has zero area")
+    pick = rng.choice(len(tri), size=n, p=area / area.sum())
+    u, v = rng.random((2, n))
+    flip = u + v > 1
+    u[flip], v[flip] = 1 - u[flip], 1 - v[flip]
+    t = tri[pick]
+    points = t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
+    segments = None if cloud.segments is None else cloud.segments[cloud.faces[pick, 0]]
+    return Cloud(points, None, None, segments)
+
+
+def save_ply(cloud: Cloud, path: str | Path, colors: np.ndarray | None = None) -> None:
+    """Write a `Cloud` as binary PLY (with ``segm`` and optional (n, 3) uint8 ``colors``)."""
+    from plyfile import PlyElement
+
+    fields = [("x", "f8"), ("y", "f8"), ("z", "f8")]
+    columns = list(cloud.points.T)
+    if cloud.normals is not None:
+        fields += [("nx", "f8"), ("ny", "f8"), ("nz", "f8")]
+        columns += list(cloud.normals.T)
+    if cloud.segments is not None:
+        fields.append(("segm", "i4"))
+        columns.append(cloud.segments)
+    if colors is not None:
+        fields += [("red", "u1"), ("green", "u1"), ("blue", "u1")]
+        columns += list(np.asarray(colors, dtype=np.uint8).T)
+    vertex = np.empty(len(cloud.points), dtype=fields)
+    for (name, _), column in zip(fields, columns):
+        vertex[name] = column
+    elements = [PlyElement.describe(vertex, "vertex")]
+    if cloud.faces is not None and len(cloud.faces):
+        face = np.empty(len(cloud.faces), dtype=[("vertex_indices", "i4", (3,))])
+        face["vertex_indices"] = cloud.faces
+        elements.append(PlyElement.describe(face, "face"))
+    PlyData(elements).write(str(path))

@@ -1,0 +1,28 @@
+"""Shared fixtures: the repository root, the mirror, and the venv's command folder."""
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    return ROOT
+
+
+@pytest.fixture(scope="session")
+def mirror() -> Path:
+    """The local datasets mirror ($PTOOL_DATASETS_MIRROR, else ../shared/datasets)."""
+    folder = Path(os.environ.get("PTOOL_DATASETS_MIRROR", ROOT.parent / "shared" / "datasets"))
+    if not folder.is_dir():
+        pytest.skip(f"no datasets mirror at {folder}")
+    return folder.resolve()
+
+
+@pytest.fixture(scope="session")
+def venv_bin() -> Path:
+    """The folder holding this interpreter's console scripts (ptool, dvc)."""
+    return Path(sys.executable).parent

@@ -1,0 +1,41 @@
+"""The tidy label table: upstream quirks fixed, counts as REFERENCE.md states them."""
+import pytest
+
+from ptool import load_labels
+
+
+def test_quirks_are_fixed(tmp_path):
+    web = tmp_path / "raw" / "toolweb"
+    artec = tmp_path / "raw" / "toolartec"
+    web.mkdir(parents=True)
+    artec.mkdir()
+    (web / "groundtruth_hammering_nail.csv").write_text(
+        "Hammer_1_3dwh.ply,0.6,4,600\nspoon_1_3dwh.ply,0.05,1,50\n"
+        "Fork_2_3dwh.ply,0.1,2,100\nFork_2_3dwh.ply,0.2,2,200\n")
+    (web / "hammer_1_3dwh.ply").write_text("ply\n")
+    (artec / "groundtruth_cutting_lasagna.csv").write_text(
+        "1,knife_artec,0.1,4\n2,ladle_artec_artec,0.061,1\n")
+    labels = load_labels(tmp_path / "raw")
+    assert list(labels.columns) == ["dataset", "tool", "task", "rating", "mass_kg", "has_cloud"]
+    rows = {(r.dataset, r.tool): r for r in labels.itertuples()}
+    assert set(rows) == {("toolweb", "hammer_1_3dwh"), ("toolweb", "spoon_1_3dwh"),
+                         ("toolartec", "knife_artec"), ("toolartec", "ladle_artec")}
+    assert rows["toolweb", "hammer_1_3dwh"].has_cloud
+    assert not rows["toolweb", "spoon_1_3dwh"].has_cloud
+    assert rows["toolartec", "ladle_artec"].rating == 1
+    assert rows["toolartec", "knife_artec"].mass_kg == pytest.approx(0.1)
+
+
+def test_real_toolartec_counts_match_reference(tmp_path, mirror):
+    raw = tmp_path / "toolartec"
+    raw.mkdir()
+    for f in (mirror / "toolartec").glob("groundtruth_*.csv"):
+        (raw / f.name).write_bytes(f.read_bytes())
+    labels = load_labels(tmp_path)
+    counts = labels.pivot_table(index="task", columns="rating", values="tool", aggfunc="count")
+    expected = {"hammering_nail": [19, 22, 5, 4], "lifting_pancake": [19, 12, 11, 8],
+                "rolling_dough": [32, 7, 5, 6], "cutting_lasagna": [15, 10, 11, 14]}
+    for task, row in expected.items():
+        assert list(counts.loc[task]) == row
+    assert labels.groupby("task").tool.nunique().eq(50).all()
+    assert "ladle_artec" in set(labels[labels.task == "cutting_lasagna"].tool)
