@@ -15,17 +15,19 @@ from .paths import repo_root
 
 TASKS = ("hammering_nail", "lifting_pancake", "rolling_dough", "cutting_lasagna",
          "scooping_grains")
-COLUMNS = ["dataset", "tool", "task", "rating", "mass_kg", "has_cloud"]
+COLUMNS = ["dataset", "tool", "task", "rating", "mass_kg", "has_cloud", "source"]
 RENAMES = {"ladle_artec_artec": "ladle_artec"}
 
 
 def load_labels(raw_dir: str | Path | None = None) -> pd.DataFrame:
-    """Every rating of both datasets: dataset, tool, task, rating (1-4), mass_kg, has_cloud.
+    """Every rating of both datasets: dataset, tool, task, rating (1-4), mass_kg, has_cloud,
+    source.
 
     ``raw_dir`` is the datasets stage's output (default ``<repo>/data/raw``). ``has_cloud``
     says whether the tool's point cloud is present there (the mirror lacks 28 ToolArtec scans).
-    Extra ToolWeb labels in ``<repo>/data/labels/toolweb_*.csv`` (dataset-style files with
-    columns tool, task, rating, mass_kg) are appended when present.
+    Extra ToolWeb labels in ``data/labels/toolweb_*.csv`` beside ``raw_dir`` (columns tool,
+    task, rating, mass_kg, source) are appended when present; ``source`` says where each
+    rating came from ("upstream" for the datasets' own files).
     """
     raw = Path(raw_dir) if raw_dir else repo_root() / "data" / "raw"
     files = sorted(raw.glob("*/groundtruth_*.csv"))
@@ -58,4 +60,5 @@ def _read_label_file(path: Path) -> pd.DataFrame:
     frame.columns = ["tool", "mass_kg", "rating"]
     tool = frame["tool"].str.strip().str.removesuffix(".ply").str.lower().replace(RENAMES)
     return pd.DataFrame({"dataset": path.parent.name, "tool": tool, "task": task,
-                         "rating": frame["rating"], "mass_kg": frame["mass_kg"].astype(float)})
+                         "rating": frame["rating"], "mass_kg": frame["mass_kg"].astype(float),
+                         "source": "upstream"})

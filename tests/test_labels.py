@@ -1,4 +1,5 @@
 """The tidy label table: upstream quirks fixed, counts as REFERENCE.md states them."""
+import pandas as pd
 import pytest
 
 from ptool import load_labels
@@ -16,7 +17,8 @@ def test_quirks_are_fixed(tmp_path):
     (artec / "groundtruth_cutting_lasagna.csv").write_text(
         "1,knife_artec,0.1,4\n2,ladle_artec_artec,0.061,1\n")
     labels = load_labels(tmp_path / "raw")
-    assert list(labels.columns) == ["dataset", "tool", "task", "rating", "mass_kg", "has_cloud"]
+    assert list(labels.columns) == ["dataset", "tool", "task", "rating", "mass_kg", "has_cloud",
+                                    "source"]
     rows = {(r.dataset, r.tool): r for r in labels.itertuples()}
     assert set(rows) == {("toolweb", "hammer_1_3dwh"), ("toolweb", "spoon_1_3dwh"),
                          ("toolartec", "knife_artec"), ("toolartec", "ladle_artec")}
@@ -39,3 +41,14 @@ def test_real_toolartec_counts_match_reference(tmp_path, mirror):
         assert list(counts.loc[task]) == row
     assert labels.groupby("task").tool.nunique().eq(50).all()
     assert "ladle_artec" in set(labels[labels.task == "cutting_lasagna"].tool)
+
+
+def test_committed_toolweb_labels_cover_every_cloud_for_rolling_and_cutting(repo_root, mirror):
+    extra = pd.read_csv(repo_root / "data/labels/toolweb_rolling_cutting.csv")
+    clouds = {p.name.removesuffix(".ply.gz") for p in (mirror / "toolweb").glob("*.ply.gz")}
+    for task in ("rolling_dough", "cutting_lasagna"):
+        rows = extra[extra.task == task]
+        assert set(rows.tool) == clouds
+        assert set(rows.rating) == {1, 2, 3, 4}
+    assert extra.source.str.contains("analogy").all()
+    assert (extra.mass_kg > 0).all()
