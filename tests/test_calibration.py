@@ -1,0 +1,148 @@
+"""Metric 1, thresholds and their calibration, and the chance baselines."""
+
+import itertools
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose, assert_array_equal
+
+from ptool.calibration import (
+    calibrate_thresholds,
+    constant_baseline,
+    metric1,
+    random_baseline,
+    ratings_from_thresholds,
+)
+from ptool.errors import PtoolError
+
+# ToolArtec label counts over 50 tools (REFERENCE.md) and Metric 1 of always answering 2.
+TOOLARTEC = {
+    "hammering": ((19, 22, 5, 4), 0.911),
+    "lifting": ((19, 12, 11, 8), 0.862),
+    "rolling": ((32, 7, 5, 6), 0.864),
+    "cutting": ((15, 10, 11, 14), 0.818),
+}
+
+
+def _labels(counts):
+    return np.repeat([1, 2, 3, 4], counts)
+
+
+@pytest.mark.parametrize("task", sorted(TOOLARTEC))
+def test_constant_rating_matches_reference(task):
+    counts, expected = TOOLARTEC[task]
+    g = _labels(counts)
+    # from the counts: squared error of answering 2 is n1*1 + n3*1 + n4*4, out of 50 * 9
+    by_hand = (50 * 9 - (counts[0] + counts[2] + 4 * counts[3])) / (50 * 9)
+    assert_allclose(constant_baseline(g), by_hand, rtol=1e-12)
+    assert round(metric1(np.full(50, 2), g), 3) == expected
+
+
+def test_constant_mean_over_tasks():
+    values = [constant_baseline(_labels(c)) for c, _ in TOOLARTEC.values()]
+    assert round(float(np.mean(values)), 3) == 0.864
+
+
+def test_metric1_extremes_and_errors():
+    g = np.array([1, 2, 3, 4])
+    assert metric1(g, g) == 1.0
+    assert metric1([4, 4, 4, 1], [1, 1, 1, 4]) == 0.0
+    assert_allclose(metric1([2], [1]), 8 / 9)
+    with pytest.raises(PtoolError):
+        metric1([1, 2], [1, 2, 3])
+    with pytest.raises(PtoolError):
+        metric1([0, 2], [1, 2])
+    with pytest.raises(PtoolError):
+        metric1([1.5], [1])
+
+
+def test_ratings_from_thresholds_edges():
+    t = (1.0, 2.0, 3.0)
+    v = np.array([-5, 0.999, 1.0, 1.5, 2.0, 2.999, 3.0, 100])
+    assert_array_equal(ratings_from_thresholds(v, t), [1, 1, 2, 2, 3, 3, 4, 4])
+    # the authors' hammering thresholds on nail depths (m)
+    assert_array_equal(ratings_from_thresholds([0.001, 0.0035, 0.0042, 0.006], (0.003, 0.004, 0.0044)), [1, 2, 3, 4])
+    with pytest.raises(PtoolError):
+        ratings_from_thresholds(v, (3.0, 2.0, 1.0))
+    with pytest.raises(PtoolError):
+        ratings_from_thresholds([np.nan], t)
+
+
+def test_calibration_recovers_known_thresholds():
+    rng = np.random.default_rng(0)
+    true = (2.0, 5.0, 7.5)
+    n = 120
+    best = np.sort(rng.uniform(0.0, 10.0, n))
+    labels = ratings_from_thresholds(best, true)
+    # each tool has several p-tools; only the best one matters
+    values = {f"tool{i}": np.r_[b, b - rng.uniform(0, 3, 5), np.nan] for i, b in enumerate(best)}
+    lab = {f"tool{i}": int(r) for i, r in enumerate(labels)}
+    cal = calibrate_thresholds(values, lab, steps=100)
+    assert cal.metric1 == 1.0
+    step = (best.max() - best.min()) / 99
+    gap = np.diff(best).max()
+    assert_allclose(cal.thresholds, true, atol=step + gap)
+    assert_array_equal(ratings_from_thresholds(cal.best_values, cal.thresholds), labels)
+    assert cal.rating_counts == tuple(np.bincount(labels, minlength=5)[1:])
+
+
+def test_calibration_matches_brute_force_with_noisy_labels():
+    rng = np.random.default_rng(1)
+    best = rng.normal(size=40)
+    labels = np.clip(ratings_from_thresholds(best, (-0.5, 0.2, 0.9)) + rng.integers(-1, 2, 40), 1, 4)
+    steps = 15
+    cal = calibrate_thresholds([[b] for b in best], labels, steps=steps)
+    grid = np.linspace(best.min(), best.max(), steps)
+    results = []
+    for i, j, k in itertools.combinations(range(steps), 3):
+        r = ratings_from_thresholds(best, (grid[i], grid[j], grid[k]))
+        p = np.bincount(r, minlength=5)[1:] / len(r)
+        ent = -np.sum(p[p > 0] * np.log(p[p > 0]))
+        results.append((-metric1(r, labels), ent, (i, j, k)))
+    top = min(results, key=lambda t: (round(t[0], 12), round(t[1], 12), t[2]))
+    assert_allclose(cal.metric1, -top[0], rtol=1e-12)
+    assert_allclose(cal.entropy, top[1], rtol=1e-9)
+    assert_allclose(cal.thresholds, grid[list(top[2])])
+
+
+def test_calibration_tie_breaks_by_lowest_entropy():
+    # labels 1,1,4,4: perfect ratings need a split between the pairs; among perfect triples the
+    # one with no middle ratings (2 and 3 empty) has the lowest histogram entropy
+    cal = calibrate_thresholds([[0.0], [0.1], [0.9], [1.0]], [1, 1, 4, 4], steps=10)
+    assert cal.metric1 == 1.0
+    assert cal.rating_counts == (2, 0, 0, 2)
+    assert cal.n_ties > 1
+
+
+def test_calibration_is_fast_for_100_tools():
+    import time
+
+    rng = np.random.default_rng(2)
+    values = [rng.uniform(0, 1, 12) for _ in range(100)]
+    labels = rng.integers(1, 5, 100)
+    t0 = time.perf_counter()
+    calibrate_thresholds(values, labels, steps=100)
+    assert time.perf_counter() - t0 < 30  # generous; typically ~0.05 s (benchmarks measure speed)
+
+
+def test_calibration_errors():
+    with pytest.raises(PtoolError, match="no finite"):
+        calibrate_thresholds({"a": [np.nan], "b": [1.0]}, {"a": 1, "b": 2})
+    with pytest.raises(PtoolError, match="no label"):
+        calibrate_thresholds({"a": [1.0], "b": [2.0]}, {"a": 1})
+    with pytest.raises(PtoolError):
+        calibrate_thresholds([[1.0], [2.0]], [1, 5])
+
+
+def test_random_baseline():
+    g = _labels((19, 22, 5, 4))
+    rb = random_baseline(g, draws=100_000, seed=0)
+    # exact expectation over uniform s in 1..4, tool by tool
+    s = np.arange(1, 5)
+    exact = np.mean([np.mean((9 - (s - gi) ** 2) / 9) for gi in g])
+    assert_allclose(rb.mean, exact, atol=1e-3)
+    assert 0.02 < rb.std < 0.06
+    assert_allclose(rb.p05, rb.mean + 1.645 * rb.std)
+    # the paper's ToolArtec hammering figure (0.77, 0.03, 0.82) is for its own draws; ours is close
+    assert abs(rb.mean - 0.77) < 0.05
+    assert random_baseline(g, draws=1000, seed=3) == random_baseline(g, draws=1000, seed=3)
