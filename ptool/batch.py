@@ -1,0 +1,296 @@
+"""Simulate many p-tools on Dask, in resumable chunks.
+
+``simulate_many`` splits the p-tools into chunks of ``chunk_size``; each chunk is simulated on
+a Dask worker (one fresh PyBullet client per run) and written by the driver to
+``out_dir/chunk_NNNNN.parquet`` atomically (temporary file, then ``os.replace``) as soon as it
+finishes.  Rerunning with the same inputs skips every chunk already on disk, so a run killed
+halfway resumes without redoing or losing finished work.  ``out_dir/manifest.json`` records what
+the chunks belong to (task, trials, seed, chunk size and a digest of the p-tools); a different
+run pointed at the same folder is refused.
+
+Every p-tool of a batch uses the same ``seed`` (trial t seeded from (seed, t)), exactly as
+``simulate(p, task, seed)``: the result of a p-tool never depends on its neighbours, its chunk or
+its worker, and p-tools are compared under common random numbers.
+
+A failed or crashing run (exception, NaN, explosion, even a worker process dying) is recorded as
+failed with its reason; it never stops the batch.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import resource
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ptool.errors import PtoolError
+from ptool.simulate import DEFAULT_TRIALS, check_task, simulate_run
+from ptool.sim.tool_body import KINDS, validate_vector
+
+KIND_COLUMNS = ("grasp_kind", "action_kind")
+
+
+# --------------------------------------------------------------------------- inputs
+def _vector_columns(df: pd.DataFrame) -> list:
+    try:
+        from ptool.ptools import VECTOR_COLUMNS  # the geometry module's names, when defined
+
+        if all(c in df.columns for c in VECTOR_COLUMNS):
+            return list(VECTOR_COLUMNS)
+    except (ImportError, AttributeError):
+        pass
+    if all(f"v{i}" in df.columns for i in range(21)):
+        return [f"v{i}" for i in range(21)]
+    num = [c for c in df.columns if c not in KIND_COLUMNS and pd.api.types.is_float_dtype(df[c])]
+    if len(num) < 21:
+        raise PtoolError(f"a p-tool table needs 21 float columns (the p-tool vector) plus "
+                         f"{KIND_COLUMNS}; found {len(num)} float columns")
+    return num[:21]
+
+
+def as_table(ptools) -> pd.DataFrame:
+    """p-tools (DataFrame, (n, 21) array, or list of vectors / PTool objects) -> a DataFrame with
+    columns v0..v20, grasp_kind, action_kind and the caller's index."""
+    if isinstance(ptools, pd.DataFrame):
+        X = ptools[_vector_columns(ptools)].to_numpy(dtype=np.float64)
+        kinds = {k: (ptools[k].astype(str).to_numpy() if k in ptools.columns
+                     else np.full(len(ptools), "superquadric")) for k in KIND_COLUMNS}
+        index = ptools.index
+    else:
+        rows, gk, ak = [], [], []
+        for p in ptools:
+            if hasattr(p, "grasp") and hasattr(p, "to_vector"):
+                rows.append(np.asarray(p.to_vector(), float))
+                gk.append(p.grasp.kind)
+                ak.append(p.action.kind)
+            else:
+                rows.append(np.asarray(p, float).reshape(-1))
+                gk.append("superquadric")
+                ak.append("superquadric")
+        if any(r.size != 21 for r in rows):
+            raise PtoolError("every p-tool vector must have 21 numbers")
+        X = np.array(rows, float).reshape(-1, 21)
+        kinds = {"grasp_kind": np.array(gk), "action_kind": np.array(ak)}
+        index = pd.RangeIndex(len(X), name="ptool")
+    out = pd.DataFrame(X, columns=[f"v{i}" for i in range(21)], index=index)
+    for k, v in kinds.items():
+        bad = sorted(set(v) - set(KINDS))
+        if bad:
+            raise PtoolError(f"unknown part kind(s) {bad} in column {k}; use {KINDS}")
+        out[k] = v
+    if out.index.name is None:
+        out.index.name = "ptool"
+    return out
+
+
+# --------------------------------------------------------------------------- one chunk
+def _run_rows(rows: list, task: str, trials: int, seed: int, on_invalid: str):
+    """Simulate rows [(label, vector, grasp_kind, action_kind)]; return (records, peak RSS MB)."""
+    recs = []
+    for label, vec, gk, ak in rows:
+        values, reasons = [], []
+        try:
+            validate_vector(vec)
+            for t in range(trials):
+                r = simulate_run(vec, task, seed, t, grasp_kind=gk, action_kind=ak)
+                values.append(r.value)
+                reasons.append(r.reason)
+        except PtoolError as exc:
+            if on_invalid == "raise":
+                raise
+            values = [float("nan")] * trials
+            reasons = [f"invalid p-tool: {exc}"] * trials
+        recs.append(_record(label, task, values, reasons))
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return recs, peak
+
+
+def _record(label, task, values, reasons) -> dict:
+    v = np.asarray(values, float)
+    good = np.isfinite(v)
+    rec = {"ptool": label, "task": task}
+    for t, (x, why) in enumerate(zip(values, reasons)):
+        rec[f"value_{t}"] = float(x)
+        rec[f"reason_{t}"] = why
+    rec["value"] = float(v[good].mean()) if good.any() else float("nan")
+    rec["median"] = float(np.median(v[good])) if good.any() else float("nan")
+    rec["n_failed"] = int((~good).sum())
+    rec["reasons"] = "; ".join(sorted({r for r in reasons if r}))
+    return rec
+
+
+def _write_atomic(df: pd.DataFrame, path: Path) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp_" + path.name, suffix=".parquet")
+    os.close(fd)
+    try:
+        df.to_parquet(tmp, index=False)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def _digest(table: pd.DataFrame, task, trials, seed, chunk_size) -> str:
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(table[[f"v{i}" for i in range(21)]].to_numpy()).tobytes())
+    h.update("|".join(table["grasp_kind"]).encode())
+    h.update("|".join(table["action_kind"]).encode())
+    h.update("|".join(map(str, table.index)).encode())
+    h.update(f"{task}|{trials}|{seed}|{chunk_size}".encode())
+    return h.hexdigest()
+
+
+# --------------------------------------------------------------------------- driver
+def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
+                  chunk_size: int = 50, scheduler=None, workers: int = 2, progress: bool = True,
+                  seed: int = 0, on_invalid: str = "raise") -> pd.DataFrame:
+    """Simulate every p-tool ``trials`` times in ``task`` on Dask; resumable.
+
+    Parameters
+    ----------
+    ptools : DataFrame (21 vector columns + grasp_kind, action_kind), (n, 21) array, or a list
+        of vectors / PTool objects.
+    task : one of ptool.simulate.TASKS.
+    trials : runs per p-tool (trial t seeded from (seed, t)).
+    out_dir : folder for the chunk files and manifest (required).
+    chunk_size : p-tools per chunk (the unit of work, writing and resuming).
+    scheduler : None -> a local cluster of ``workers`` single-threaded processes;
+        "tcp://host:port" -> that existing cluster (results are written by this process, so
+        workers need no shared disk); "sync" -> in this process, without Dask (debugging).
+    workers : processes of the local cluster.
+    progress : tqdm bar on the terminal's stderr.
+    seed : base seed.
+    on_invalid : "raise" refuses a batch holding a malformed or out-of-range p-tool
+        (PtoolError, before anything runs); "fail" records such p-tools as failed.
+
+    Returns
+    -------
+    DataFrame indexed by p-tool with task, value_t and reason_t per trial, value (mean of valid
+    runs), median, n_failed and reasons; ``df.attrs["worker_peak_rss_mb"]`` holds the largest
+    worker peak RSS seen in this call (NaN when every chunk was already on disk).
+    """
+    check_task(task)
+    if out_dir is None:
+        raise PtoolError("simulate_many needs out_dir (the folder that holds its chunks)")
+    if not isinstance(trials, (int, np.integer)) or trials < 1:
+        raise PtoolError(f"trials must be a positive integer, got {trials!r}")
+    if on_invalid not in ("raise", "fail"):
+        raise PtoolError("on_invalid must be 'raise' or 'fail'")
+    chunk_size = int(chunk_size)
+    if chunk_size < 1:
+        raise PtoolError("chunk_size must be >= 1")
+    table = as_table(ptools)
+    if on_invalid == "raise":
+        for label, row in zip(table.index, table[[f"v{i}" for i in range(21)]].to_numpy()):
+            try:
+                validate_vector(row)
+            except PtoolError as exc:
+                raise PtoolError(f"p-tool {label!r}: {exc}") from None
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    digest = _digest(table, task, trials, seed, chunk_size)
+    manifest = {"task": task, "trials": int(trials), "seed": int(seed),
+                "chunk_size": chunk_size, "n_ptools": len(table), "digest": digest}
+    mpath = out / "manifest.json"
+    if mpath.exists():
+        old = json.loads(mpath.read_text())
+        if old.get("digest") != digest:
+            raise PtoolError(f"{out} holds chunks of a different run (other p-tools, task, trials, "
+                             "seed or chunk size); use another out_dir or delete that folder")
+    else:
+        tmp = mpath.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+        os.replace(tmp, mpath)
+
+    n_chunks = (len(table) + chunk_size - 1) // chunk_size
+    paths = [out / f"chunk_{k:05d}.parquet" for k in range(n_chunks)]
+    vec = table[[f"v{i}" for i in range(21)]].to_numpy()
+    labels = list(table.index)
+    gk, ak = table["grasp_kind"].tolist(), table["action_kind"].tolist()
+
+    def rows_of(k):
+        s = slice(k * chunk_size, min((k + 1) * chunk_size, len(table)))
+        return [(labels[i], vec[i], gk[i], ak[i]) for i in range(len(table))[s]]
+
+    todo = [k for k in range(n_chunks) if not paths[k].exists()]
+    from ptool.progress import progress as _bar
+
+    bar = _bar(total=len(table), desc=f"simulate {task}")
+    if not progress:
+        bar.disable = True
+    bar.update(len(table) - sum(len(rows_of(k)) for k in todo))
+    peak = float("nan")
+
+    def finish(k, recs, pk):
+        nonlocal peak
+        _write_atomic(pd.DataFrame(recs), paths[k])
+        peak = pk if not np.isfinite(peak) else max(peak, pk)
+        bar.update(len(recs))
+
+    if todo:
+        if scheduler == "sync":
+            for k in todo:
+                finish(k, *_run_rows(rows_of(k), task, trials, seed, on_invalid))
+        else:
+            _run_on_dask(todo, rows_of, task, trials, seed, on_invalid, scheduler, workers, finish)
+    bar.close()
+    df = pd.concat([pd.read_parquet(pth) for pth in paths], ignore_index=True)
+    df = df.set_index("ptool")
+    df.index.name = table.index.name
+    df.attrs["worker_peak_rss_mb"] = peak
+    return df
+
+
+def _run_on_dask(todo, rows_of, task, trials, seed, on_invalid, scheduler, workers, finish):
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        futs = {}
+        for k in todo:
+            f = client.submit(_run_rows, rows_of(k), task, trials, seed, on_invalid,
+                              key=f"sim-{task}-{k}-{os.getpid()}", pure=False, retries=0)
+            futs[f] = k
+        for f in as_completed(list(futs)):
+            k = futs[f]
+            try:
+                recs, pk = f.result()
+            except PtoolError:
+                raise
+            except Exception as exc:  # noqa: BLE001 - a worker died: run the rows one by one
+                print(f"chunk {k}: {type(exc).__name__}; retrying its p-tools one by one",
+                      file=sys.stderr)
+                recs, pk = _rows_one_by_one(client, rows_of(k), task, trials, seed, on_invalid)
+            finish(k, recs, pk)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _rows_one_by_one(client, rows, task, trials, seed, on_invalid):
+    recs, peak = [], 0.0
+    for row in rows:
+        try:
+            r, pk = client.submit(_run_rows, [row], task, trials, seed, on_invalid,
+                                  pure=False, retries=0).result()
+            recs += r
+            peak = max(peak, pk)
+        except PtoolError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            why = f"error: worker crashed ({type(exc).__name__})"
+            recs.append(_record(row[0], task, [float("nan")] * trials, [why] * trials))
+    return recs, peak

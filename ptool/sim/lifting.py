@@ -1,0 +1,177 @@
+"""Lifting a pancake.
+
+Authors' Gazebo world: a pancake of 1 cm spheres on a ring of 4 cm radius around a centre
+sphere, joined by soft revolute joints, lying on a block; the tool slides forward at 0.1 m/s
+until it hits a back wall, then lifts 0.15 m.  Score =
+max(0, 4 - (2 - f) (1 + tilt / (pi/2)) max(1, |dz| / 0.04)), f = fraction of spheres within
+1 cm of a plane fitted to them, tilt = that plane's angle to horizontal, dz = error of the
+pancake centre's height against the expected lifted height.
+
+PyBullet translation and departures:
+
+- The pancake is ONE floating-base multibody: the centre sphere is the base; 8 spokes, each an
+  inner sphere at 2 cm and an outer sphere at 4 cm (1 cm diameter, 17 spheres, 50 g in all), each
+  hinged to the one inside it by a revolute joint about the tangent.  "Soft" joints become
+  velocity motors with target 0 and a 0.02 N m force limit (they yield under larger torques); a
+  free hinge (no motor) or a position motor was unstable at 1/120 s, and every sphere gets the
+  rotational inertia of a 30 g ball (1e-6 kg m^2) for the same reason.  (The authors' exact
+  sphere count is not given; 17 keeps a run cheap.)
+- The pancake lies on the table (the "block"); a static back wall stands 1 cm beyond it.
+- Placement: lifting task frame (grasp -> action along +x, action axis up); the lowest point of
+  the ACTION part rests 0.5 mm above the table top, its front 5 mm behind the pancake.  The grasp
+  part does not collide with the table or the wall (in the authors' world the hand's arm holds
+  the tool above the block; with a generic placement a thick handle would otherwise keep a thin
+  blade from reaching the table).
+- Motions: prismatic x at 0.1 m/s (force limit 50 N) until the tool touches the wall or stops
+  moving for 0.15 s (pancake jammed against the wall), then prismatic z up 0.15 m at 0.15 m/s
+  (speed not given by the authors), then 0.3 s of holding before scoring.
+- Time step 1/120 s, 10 solver iterations.  Failure: the tool never touched the pancake
+  ("no contact"); the tool cannot move at all ("stuck").
+"""
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+
+from .placement import jitter_rotation, task_rotation
+from .tool_body import ToolGeometry
+from .world import TABLE_TOP_Z, build_rig, check_finite, static_box
+
+TASK = "lifting_pancake"
+DT_S = 1 / 120
+SOLVER_ITERATIONS = 10
+SPHERE_R = 0.005
+RING_RADII = (0.02, 0.04)
+N_SPOKES = 8
+PANCAKE_MASS_KG = 0.05
+SLIDE_SPEED = 0.1
+LIFT_M = 0.15
+LIFT_SPEED = 0.15
+HOLD_S = 0.3
+JOINT_FRICTION_NM = 0.02
+
+
+def build_pancake(c, center_xy, rng=None):
+    """The pancake multibody; returns its body id."""
+    n = 1 + N_SPOKES * len(RING_RADII)
+    m = PANCAKE_MASS_KG / n
+    z = TABLE_TOP_Z + SPHERE_R
+    base_col = c.createCollisionShape(p.GEOM_SPHERE, radius=SPHERE_R)
+    masses, cols, poss, inert, parents, jtypes, axes = [], [], [], [], [], [], []
+    for k in range(N_SPOKES):
+        th = 2 * np.pi * k / N_SPOKES
+        u = np.array([np.cos(th), np.sin(th), 0.0])
+        tang = [-np.sin(th), np.cos(th), 0.0]
+        prev_r, parent = 0.0, 0
+        for r in RING_RADII:
+            # link frame at the hinge, halfway from the parent sphere; sphere further out
+            half = 0.5 * (r - prev_r)
+            col = c.createCollisionShape(p.GEOM_SPHERE, radius=SPHERE_R,
+                                         collisionFramePosition=(u * half).tolist())
+            masses.append(m)
+            cols.append(col)
+            # position relative to the parent's link frame (parent sphere at +half_prev from it)
+            poss.append((u * (half if parent == 0 else (0.5 * (prev_r - prev_prev) + half))).tolist())
+            inert.append((u * half).tolist())
+            parents.append(parent)
+            jtypes.append(p.JOINT_REVOLUTE)
+            axes.append(tang)
+            prev_prev, prev_r = prev_r, r
+            parent = len(masses)
+    body = c.createMultiBody(
+        baseMass=m, baseCollisionShapeIndex=base_col, basePosition=[center_xy[0], center_xy[1], z],
+        linkMasses=masses, linkCollisionShapeIndices=cols, linkVisualShapeIndices=[-1] * len(masses),
+        linkPositions=poss, linkOrientations=[[0, 0, 0, 1]] * len(masses),
+        linkInertialFramePositions=inert, linkInertialFrameOrientations=[[0, 0, 0, 1]] * len(masses),
+        linkParentIndices=parents, linkJointTypes=jtypes, linkJointAxis=axes)
+    nj = len(masses)
+    for j in range(-1, nj):
+        # tiny spheres have a tiny inertia, which Featherstone integrates unstably at 1/120 s:
+        # give every sphere the inertia of a 1 cm, 30 g ball (mass unchanged)
+        c.changeDynamics(body, j, lateralFriction=0.4, linearDamping=0.0, angularDamping=0.0,
+                         localInertiaDiagonal=[1e-6] * 3)
+    c.setJointMotorControlArray(body, list(range(nj)), p.VELOCITY_CONTROL,
+                                targetVelocities=[0.0] * nj, forces=[JOINT_FRICTION_NM] * nj)
+    return body
+
+
+def sphere_positions(c, body) -> np.ndarray:
+    base = np.asarray(c.getBasePositionAndOrientation(body)[0])
+    nj = c.getNumJoints(body)
+    links = np.array([s[0] for s in c.getLinkStates(body, list(range(nj)))])
+    return np.vstack([base, links])
+
+
+def pancake_score(points: np.ndarray, center_z: float, expected_z: float) -> float:
+    """The authors' lifting score from sphere centres (n, 3)."""
+    cen = points.mean(axis=0)
+    _, _, vt = np.linalg.svd(points - cen)
+    normal = vt[2]
+    dist = np.abs((points - cen) @ normal)
+    f = float(np.mean(dist <= 0.01))
+    tilt = float(np.arccos(min(1.0, abs(normal[2]))))
+    dz = center_z - expected_z
+    return max(0.0, 4.0 - (2.0 - f) * (1.0 + tilt / (np.pi / 2)) * max(1.0, abs(dz) / 0.04))
+
+
+def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
+    rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK)
+    pts = geom.vertices @ rot.T
+    act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
+    pan_xy = np.array([0.0, 0.0]) + rng.uniform(-1, 1, 2) * 0.003 * jitter
+    r_out = RING_RADII[-1] + SPHERE_R
+    front = pan_xy[0] - r_out - 0.005
+    offset = np.array([front - act[:, 0].max(), pan_xy[1] - act[:, 1].mean(),
+                       TABLE_TOP_Z + 0.0005 - act[:, 2].min()])
+    wall_x = pan_xy[0] + r_out + 0.01
+    wall = static_box(c, (0.01, 0.15, 0.03), (wall_x + 0.01, 0.0, TABLE_TOP_Z + 0.03))
+    tbl = static_box(c, (0.6, 0.6, 0.02), (0.0, 0.0, TABLE_TOP_Z - 0.02))
+    pancake = build_pancake(c, pan_xy)
+    grasp_pt = offset.copy()
+    rig = build_rig(c, geom, rot, offset,
+                    [(p.JOINT_PRISMATIC, (1, 0, 0), grasp_pt), (p.JOINT_PRISMATIC, (0, 0, 1), grasp_pt)],
+                    visual=visual)
+    for link, owner in zip(rig.tool_links, geom.piece_part):
+        if owner == "grasp":
+            for other in (wall, tbl):
+                c.setCollisionFilterPair(rig.body, other, link, -1, 0)
+    scene = {"rig": rig, "targets": [pancake, wall]}
+    if visual:
+        return np.nan, "", scene
+    del pts
+    # let the pancake settle
+    for _ in range(6):
+        c.stepSimulation()
+    z0 = float(sphere_positions(c, pancake)[:, 2].mean())
+    touched = False
+    slow = 0
+    steps = int(0.25 / SLIDE_SPEED / DT_S)
+    x_prev = 0.0
+    moved = False
+    for step in range(steps):
+        c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=SLIDE_SPEED, force=50)
+        c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=0, force=200)
+        c.stepSimulation()
+        x = c.getJointState(rig.body, 0)[0]
+        touched = touched or bool(c.getContactPoints(bodyA=rig.body, bodyB=pancake))
+        if c.getContactPoints(bodyA=rig.body, bodyB=wall):
+            break
+        if x - x_prev < 0.1 * SLIDE_SPEED * DT_S:
+            slow += 1
+            if slow * DT_S >= 0.15:
+                break
+        else:
+            slow, moved = 0, True
+        x_prev = x
+    if not touched:
+        return np.nan, ("no contact" if moved else "stuck"), scene
+    lift_steps = int(LIFT_M / LIFT_SPEED / DT_S)
+    for step in range(lift_steps + int(HOLD_S / DT_S)):
+        v = LIFT_SPEED if step < lift_steps else 0.0
+        c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=50)
+        c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=v, force=200)
+        c.stepSimulation()
+    spheres = sphere_positions(c, pancake)
+    check_finite(spheres)
+    check_finite(c.getLinkState(rig.body, rig.tool_links[0])[0])
+    return pancake_score(spheres, float(spheres[:, 2].mean()), z0 + LIFT_M), "", scene

@@ -1,0 +1,159 @@
+"""Rolling dough.
+
+Authors' Gazebo world: a 10 x 10 grid of 15 mm dough cells with random initial heights 5-15 mm,
+each cell on a vertical prismatic joint (damping 1, friction 5); the tool spins about y at
+15 rad/s until contact, then at 10 rad/s while pressed down with 100 N and moved across the
+dough.  Score = max(0, 10 - 1000 ((mean height - 0.003) + sum of squared height deviations)).
+
+PyBullet translation and departures:
+
+- The dough is 100 single-link multibodies (a fixed collision-free base and a thin box link on
+  a prismatic-z joint each), 0.4 mm apart so neighbours never touch.  Measured here: one
+  multibody with 100 prismatic links costs about 4x more per step than 100 one-link multibodies
+  (its constraint rows span all 100 degrees of freedom, O(n^2)), so we depart from REFERENCE's
+  one-multibody advice for the dough.  Joint friction 5 N becomes a velocity motor with target 0 and force limit 5 N;
+  damping 1 is the joint damping.  A cell can only be pushed down, never below 3 mm (the height
+  at which the authors' score is perfect), so the best score is 10.
+- Tool placement by the rolling task frame (action axis along y, grasp -> action along
+  (1, 0, -1)/sqrt 2).  The spin joint's axis is y through the ACTION part's centre (a rolling pin
+  turns about its own axis).  Only the action part touches the dough (the grasp part, which the
+  spin swings round the action axis, is held by the hand and does not collide): departure.
+- Motions: start with the action part's lowest point 3 mm above the highest cell and its centre
+  over the dough's near edge; descend at 0.2 m/s while spinning at 15 rad/s until contact; then
+  spin at 10 rad/s (motor force limit 5 N m), press down with 100 N (torque-controlled z joint) and
+  move along +x at 0.25 m/s (speed not given by the authors) until the action part has crossed
+  the far edge.
+- Time step 1/120 s, 10 solver iterations.  Failure: no contact during the descent ("no
+  contact"); no progress for 0.3 s ("stuck").
+- Trials differ by their random initial heights (and placement jitter after trial 0).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+
+from .placement import jitter_rotation, task_rotation
+from .tool_body import ToolGeometry
+from .world import TABLE_TOP_Z, build_rig, check_finite, table
+
+TASK = "rolling_dough"
+DT_S = 1 / 120
+SOLVER_ITERATIONS = 10
+N_CELLS = 10
+CELL_M = 0.015
+CELL_HALF_HEIGHT = 0.0014   # bottom 0.2 mm above the table even at the 3 mm floor
+CELL_GAP_M = 0.0004         # neighbouring cells never touch (no cell-cell contacts)
+CELL_MASS_KG = 0.01
+H_MIN, H_MAX = 0.005, 0.015
+H_FLOOR = 0.003
+CELL_FRICTION_N = 5.0
+CELL_DAMPING = 1.0
+PRESS_N = 100.0
+SPIN_FREE, SPIN_PRESSED = 15.0, 10.0
+ADVANCE_SPEED = 0.25
+DESCENT_SPEED = 0.2
+GROUP_TOOL, GROUP_DOUGH, GROUP_TABLE = 1, 2, 4
+
+
+def build_dough(c, heights: np.ndarray):
+    """Dough cells; cell (i, j) top at TABLE_TOP_Z + heights[i, j].  Returns a list of body ids
+    (one single-link multibody per cell, row-major)."""
+    col = c.createCollisionShape(p.GEOM_BOX, halfExtents=[CELL_M / 2 - CELL_GAP_M / 2,
+                                                          CELL_M / 2 - CELL_GAP_M / 2,
+                                                          CELL_HALF_HEIGHT])
+    half = N_CELLS * CELL_M / 2
+    xs = -half + CELL_M * (np.arange(N_CELLS) + 0.5)
+    bodies = []
+    for i in range(N_CELLS):
+        for j in range(N_CELLS):
+            h = float(heights[i, j])
+            b = c.createMultiBody(
+                baseMass=0, baseCollisionShapeIndex=-1,
+                basePosition=[xs[i], xs[j], TABLE_TOP_Z + h - CELL_HALF_HEIGHT],
+                linkMasses=[CELL_MASS_KG], linkCollisionShapeIndices=[col],
+                linkVisualShapeIndices=[-1], linkPositions=[[0, 0, 0]],
+                linkOrientations=[[0, 0, 0, 1]], linkInertialFramePositions=[[0, 0, 0]],
+                linkInertialFrameOrientations=[[0, 0, 0, 1]], linkParentIndices=[0],
+                linkJointTypes=[p.JOINT_PRISMATIC], linkJointAxis=[[0, 0, 1]])
+            c.changeDynamics(b, 0, jointDamping=CELL_DAMPING, linearDamping=0, angularDamping=0,
+                             lateralFriction=0.8, jointLowerLimit=H_FLOOR - h, jointUpperLimit=0.0)
+            c.setJointMotorControl2(b, 0, p.VELOCITY_CONTROL, targetVelocity=0.0,
+                                    force=CELL_FRICTION_N)
+            # cells collide with the tool only (never with each other or the table)
+            c.setCollisionFilterGroupMask(b, 0, GROUP_DOUGH, GROUP_TOOL)
+            bodies.append(b)
+    return bodies
+
+
+def dough_heights(c, bodies, initial: np.ndarray) -> np.ndarray:
+    q = np.array([c.getJointState(b, 0)[0] for b in bodies])
+    return initial.reshape(-1) + q
+
+
+def dough_score(h: np.ndarray) -> float:
+    """The authors' rolling score from cell heights (m)."""
+    return max(0.0, 10.0 - 1000.0 * ((h.mean() - H_FLOOR) + np.sum((h - h.mean()) ** 2)))
+
+
+def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
+    heights = rng.uniform(H_MIN, H_MAX, (N_CELLS, N_CELLS))
+    rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK)
+    act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
+    ac = geom.action_center @ rot.T
+    half = N_CELLS * CELL_M / 2
+    start_x = -half + rng.uniform(-1, 1) * 0.003 * jitter
+    offset = np.array([start_x - ac[0], -ac[1] + rng.uniform(-1, 1) * 0.003 * jitter,
+                       TABLE_TOP_Z + heights.max() + 0.003 - act[:, 2].min()])
+    pivot = offset + ac
+    cells = build_dough(c, heights)
+    tbl = table(c)
+    rig = build_rig(c, geom, rot, offset,
+                    [(p.JOINT_PRISMATIC, (1, 0, 0), pivot), (p.JOINT_PRISMATIC, (0, 0, 1), pivot),
+                     (p.JOINT_REVOLUTE, (0, 1, 0), pivot)], visual=visual)
+    c.setCollisionFilterGroupMask(tbl, -1, GROUP_TABLE, GROUP_TOOL)
+    for link, owner in zip(rig.tool_links, geom.piece_part):
+        # the action part meets dough and table; the grasp part (held by the hand) nothing
+        c.setCollisionFilterGroupMask(rig.body, link, GROUP_TOOL,
+                                      GROUP_DOUGH | GROUP_TABLE if owner == "action" else 0)
+    # the tool can never go below the table top
+    c.changeDynamics(rig.body, 1, jointLowerLimit=TABLE_TOP_Z - float(offset[2] + act[:, 2].min()),
+                     jointUpperLimit=1.0)
+    scene = {"rig": rig, "targets": cells}
+    if visual:
+        return np.nan, "", scene
+    cell_ids = set(cells)
+    end_x = half + float(act[:, 0].max() - ac[0])
+    touched = False
+    for step in range(int(0.5 / DT_S)):
+        c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=200)
+        c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=-DESCENT_SPEED, force=200)
+        c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=SPIN_FREE, force=5)
+        c.stepSimulation()
+        if any(cp[2] in cell_ids for cp in c.getContactPoints(bodyA=rig.body)):
+            touched = True
+            break
+    if not touched:
+        return np.nan, "no contact", scene
+    travel = end_x - start_x
+    stalled = 0
+    x_prev = c.getJointState(rig.body, 0)[0]
+    for step in range(int(3 * travel / ADVANCE_SPEED / DT_S) + 1):
+        c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=ADVANCE_SPEED, force=200)
+        c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=0, force=0)
+        c.setJointMotorControl2(rig.body, 1, p.TORQUE_CONTROL, force=-PRESS_N)
+        c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=SPIN_PRESSED, force=5)
+        c.stepSimulation()
+        x = c.getJointState(rig.body, 0)[0]
+        if x >= travel:
+            break
+        stalled = stalled + 1 if x - x_prev < 0.1 * ADVANCE_SPEED * DT_S else 0
+        if stalled * DT_S >= 0.3:
+            return np.nan, "stuck", scene
+        x_prev = x
+    else:
+        return np.nan, "timeout", scene
+    check_finite(c.getLinkState(rig.body, rig.tool_links[0])[0])
+    h = dough_heights(c, cells, heights)
+    if not np.all(np.isfinite(h)):
+        return np.nan, "unstable physics", scene
+    return dough_score(np.clip(h, H_FLOOR, H_MAX)), "", scene

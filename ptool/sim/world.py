@@ -1,0 +1,178 @@
+"""What every task world shares: a fresh PyBullet client, the table, and the tool rig.
+
+The tool rig is ONE multibody: a fixed, collision-free base; a chain of driving joints (each on a
+tiny collision-free link placed at the joint's pivot); then the p-tool's convex pieces, each its
+own link fixed to the last driving link, each with its share of the p-tool's mass.  The worlds
+drive the joints with PyBullet's motors (velocity control for imposed motions, torque control for
+imposed forces and torques).  One multibody with links rather than bodies joined by constraints:
+REFERENCE.md measured it about 6x faster.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from .tool_body import ToolGeometry
+
+TABLE_TOP_Z = 0.78
+DUMMY_MASS_KG = 1e-3
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """PyBullet writes ``pybullet build time`` (stderr) when imported and ``argv[0]=`` (stdout)
+    when a client starts, at C level: silence both so they never land in notebook outputs or
+    batch logs."""
+    saved = []
+    try:
+        for fd in (1, 2):
+            saved.append((fd, os.dup(fd)))
+    except OSError:  # no such descriptor
+        pass
+    try:
+        with open(os.devnull, "wb") as devnull:
+            for fd, _ in saved:
+                os.dup2(devnull.fileno(), fd)
+            yield
+    finally:
+        _flush_c_stdout()  # C stdio may buffer what pybullet printed: flush it into /dev/null
+        for fd, copy in saved:
+            os.dup2(copy, fd)
+            os.close(copy)
+
+
+def _flush_c_stdout():
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
+
+
+with _quiet_stdout():  # pybullet prints its build time on stdout (C level) when imported
+    import pybullet as p
+    from pybullet_utils import bullet_client
+
+
+def new_client(dt_s: float, solver_iterations: int):
+    """A fresh DIRECT-mode client with gravity, time step and solver iterations set."""
+    with _quiet_stdout():
+        c = bullet_client.BulletClient(p.DIRECT)
+    c.setPhysicsEngineParameter(fixedTimeStep=dt_s, numSolverIterations=solver_iterations,
+                                numSubSteps=0, deterministicOverlappingPairs=1)
+    c.setGravity(0, 0, -9.81)
+    return c
+
+
+def static_box(c, half_extents, center, friction=0.5, rgba=(0.6, 0.45, 0.3, 1)) -> int:
+    col = c.createCollisionShape(p.GEOM_BOX, halfExtents=list(half_extents))
+    vis = c.createVisualShape(p.GEOM_BOX, halfExtents=list(half_extents), rgbaColor=list(rgba))
+    b = c.createMultiBody(0, col, vis, basePosition=list(center))
+    c.changeDynamics(b, -1, lateralFriction=friction)
+    return b
+
+
+def table(c, half=(0.6, 0.6, 0.02)) -> int:
+    """The table: a static box whose top is at TABLE_TOP_Z."""
+    return static_box(c, half, (0.0, 0.0, TABLE_TOP_Z - half[2]))
+
+
+@dataclass
+class Rig:
+    body: int
+    drive_joints: list       # joint index of each driving joint (chain order)
+    tool_links: list         # link indices of the tool pieces
+    pivots: np.ndarray       # (n_drive, 3) world position of each joint at build time
+
+
+def build_rig(c, geom: ToolGeometry, rot: np.ndarray, offset, drives, friction=0.6,
+              rgba=(0.2, 0.4, 0.8, 1), visual: bool = False) -> Rig:
+    """Put the p-tool (rotated by ``rot``, shifted by ``offset``) on a chain of driving joints.
+
+    Parameters
+    ----------
+    drives : list of (joint_type, axis (3,), pivot (3,)) in world coordinates, chain order;
+        joint_type is p.JOINT_PRISMATIC or p.JOINT_REVOLUTE.
+    """
+    offset = np.asarray(offset, float)
+    n_drive = len(drives)
+    masses, cols, viss, poss, parents, jtypes, axes = [], [], [], [], [], [], []
+    prev = np.zeros(3)
+    for k, (jt, axis, pivot) in enumerate(drives):
+        pivot = np.asarray(pivot, float)
+        masses.append(DUMMY_MASS_KG)
+        cols.append(-1)
+        viss.append(-1)
+        poss.append((pivot - prev).tolist())
+        parents.append(k)  # base is 0, link k-1 is k
+        jtypes.append(jt)
+        axes.append(list(axis))
+        prev = pivot
+    last = prev
+    pivots = np.array([d[2] for d in drives], float)
+    for pc, m in zip(geom.pieces, geom.masses):
+        w = pc @ rot.T + offset
+        cen = w.mean(axis=0)
+        loc = (w - cen).tolist()
+        cols.append(c.createCollisionShape(p.GEOM_MESH, vertices=loc))
+        viss.append(c.createVisualShape(p.GEOM_MESH, vertices=loc, indices=_hull_indices(w - cen),
+                                        rgbaColor=list(rgba)) if visual else -1)
+        masses.append(float(max(m, 1e-6)))
+        poss.append((cen - last).tolist())
+        parents.append(n_drive)  # fixed to the last driving link
+        jtypes.append(p.JOINT_FIXED)
+        axes.append([0, 0, 1])
+    n = len(masses)
+    body = c.createMultiBody(
+        baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1,
+        basePosition=[0, 0, 0],
+        linkMasses=masses, linkCollisionShapeIndices=cols, linkVisualShapeIndices=viss,
+        linkPositions=poss, linkOrientations=[[0, 0, 0, 1]] * n,
+        linkInertialFramePositions=[[0, 0, 0]] * n, linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
+        linkParentIndices=parents, linkJointTypes=jtypes, linkJointAxis=axes,
+        useMaximalCoordinates=0)
+    for j in range(n):
+        c.changeDynamics(body, j, linearDamping=0, angularDamping=0, jointDamping=0,
+                         lateralFriction=friction)
+    drive_joints = list(range(n_drive))
+    c.setJointMotorControlArray(body, drive_joints, p.VELOCITY_CONTROL,
+                                targetVelocities=[0] * n_drive, forces=[0] * n_drive)
+    return Rig(body, drive_joints, list(range(n_drive, n)), pivots)
+
+
+def _hull_indices(pts):
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        return ConvexHull(pts).simplices.reshape(-1).tolist()
+    except (QhullError, ValueError):
+        return [0, 1, 2] if len(pts) >= 3 else [0, 0, 0]
+
+
+def tool_link_states(c, rig: Rig) -> np.ndarray:
+    """(n_pieces, 3) world positions of the tool pieces' centres."""
+    st = c.getLinkStates(rig.body, rig.tool_links)
+    return np.array([s[0] for s in st])
+
+
+def in_contact(c, a: int, b: int) -> bool:
+    return len(c.getContactPoints(bodyA=a, bodyB=b)) > 0
+
+
+class Unstable(Exception):
+    """The physics blew up (NaN or bodies flung far away)."""
+
+
+def check_finite(positions, limit_m: float = 5.0) -> None:
+    """Raise Unstable when any position is NaN or further than ``limit_m`` from the origin."""
+    a = np.asarray(positions, float)
+    if not np.all(np.isfinite(a)) or np.any(np.abs(a) > limit_m):
+        raise Unstable("unstable physics: a body left the world or became NaN")
+
+
+def joint_positions(c, body, joints) -> np.ndarray:
+    return np.array([s[0] for s in c.getJointStates(body, joints)])
