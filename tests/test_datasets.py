@@ -97,3 +97,40 @@ def test_mirror_resolution_order(tmp_path, monkeypatch):
 def test_pinned_manifests_list_every_upstream_file():
     assert len(read_manifest("toolweb").query("path.str.endswith('.ply')")) == 116
     assert len(read_manifest("toolartec").query("path.str.endswith('.ply')")) == 50
+
+
+class LocalDataset(Dataset):
+    """A dataset whose 'upstream' is an HTTP server on localhost."""
+
+    base = ""
+
+    def url(self, path):
+        return f"{self.base}/{path}"
+
+
+def test_download_from_upstream_verifies_and_records_404s(tmp_path):
+    import functools
+    import http.server
+    import threading
+
+    served = tmp_path / "upstream"
+    served.mkdir()
+    for name in ("a_3dwh.ply", "labels.csv"):  # b_3dwh.ply is absent upstream: a 404
+        (served / name).write_bytes(FILES[name])
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(served))
+    handler.log_message = lambda *a: None
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        dataset = LocalDataset(DATASET.name, DATASET.repo, DATASET.commit)
+        object.__setattr__(dataset, "base", f"http://127.0.0.1:{server.server_port}")
+        _, manifest = build_mirror(tmp_path)
+        table = fetch_dataset(dataset, tmp_path / "raw", None, manifest=manifest)
+        assert dict(zip(table.path, table.status)) == {"a_3dwh.ply": "ok", "labels.csv": "ok",
+                                                       "b_3dwh.ply": "missing"}
+        assert set(table.source[table.status == "ok"]) == {"upstream"}
+        (served / "labels.csv").write_bytes(b"tampered\n")
+        with pytest.raises(PtoolError, match="labels.csv: size"):
+            fetch_dataset(dataset, tmp_path / "raw2", None, manifest=manifest)
+    finally:
+        server.shutdown()
