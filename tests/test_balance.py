@@ -1,0 +1,24 @@
+"""Balancing: equal shares when possible, capped at +5 % of the scarcest rating otherwise."""
+import numpy as np
+
+from ptool.balance import balanced_quota, balanced_selection, is_balanced
+
+
+def test_equal_shares_when_every_rating_has_enough():
+    assert balanced_quota(np.array([900, 3000, 400, 5000]), 1000).tolist() == [250] * 4
+    assert balanced_quota(np.array([900, 3000, 400, 5000]), 1002).tolist() == [251, 251, 250, 250]
+
+
+def test_scarce_rating_caps_the_others():
+    quota = balanced_quota(np.array([100, 3000, 40, 5000]), 1000)
+    assert quota.tolist() == [42, 42, 40, 42]
+
+
+def test_selection_is_balanced_seeded_and_within_candidates():
+    rng = np.random.default_rng(0)
+    ratings = rng.choice([1, 2, 3, 4], size=5000, p=[0.5, 0.3, 0.05, 0.15])
+    chosen = balanced_selection(ratings, 800, seed=1)
+    assert len(chosen) == 800 and len(set(chosen)) == 800
+    assert is_balanced(ratings[chosen])
+    assert not is_balanced(ratings)
+    assert (chosen == balanced_selection(ratings, 800, seed=1)).all()
