@@ -1,0 +1,151 @@
+"""Benchmark the task simulations: speed on 2 cores and fidelity against the authors' Gazebo runs.
+
+Run from the repository root::
+
+    python -m bench.bench_simulate              # 200 p-tools per task (about 10 minutes)
+    python -m bench.bench_simulate --n 40       # quicker
+
+For every task, ``n`` of the authors' ToolWeb training p-tools (seeded sample, the same p-tools
+in every task; the 25-column rows reduced to the paper's 21 numbers, every part read as a
+superquadric because the training files do not store part kinds) are simulated, 3 trials each,
+with ``ptool.batch.simulate_many`` on a local Dask cluster of 2 single-threaded workers.
+Reported per task: runs per second (wall clock, 2 workers), the projected time of the paper-scale
+75 000 runs (5000 p-tools x 3 trials x 5 tasks), the peak RSS of a worker, and - where the
+authors' runs exist (all but hammering) - the Spearman correlation of our value with theirs over
+p-tools valid in both, and the agreement of the failure flags (a p-tool failed when all of its
+runs failed; the authors' raw outputs mark a failed run with a negative number).  The machine's
+load average is recorded beside the timings.  Writes reports/bench/simulate.json.
+"""
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import scipy.io
+from scipy.stats import spearmanr
+
+ROOT = Path(__file__).resolve().parents[1]
+TOOLWEB = Path(os.environ.get("PTOOL_DATASETS_MIRROR", ROOT.parent / "shared" / "datasets")) / "toolweb"
+RAW = {"lifting_pancake": "output_3dwh_training_lifting_pancake.txt",
+       "rolling_dough": "output_3dwh_training_rolling_dough.txt",
+       "cutting_lasagna": "output_3dwh_training_cutting_lasagna.txt",
+       "scooping_grains": "output_scooping.txt"}
+DROP = [7, 8, 16, 17]
+
+
+def parse_raw(path: Path) -> list:
+    """Per p-tool lists of the authors' run outputs (negative = failed run)."""
+    blocks, cur = [], None
+    for line in open(path):
+        s = line.split()
+        if not s:
+            continue
+        if s[0] == "start_trial":
+            cur = []
+        elif s[0] == "end_trial":
+            blocks.append(cur)
+            cur = None
+        elif cur is not None:
+            cur.append(float(s[0]))
+    return blocks
+
+
+def authors(task: str):
+    """(X (n, 21), Y (n,), failed (n,) bool) of the authors' training runs, or None."""
+    files = glob.glob(str(TOOLWEB / f"{task}_training_data_*.mat"))
+    if not files:
+        return None
+    m = scipy.io.loadmat(files[0])
+    X = np.delete(m["X"], DROP, axis=1)
+    Y = m["Y"].ravel().astype(float)
+    blocks = parse_raw(TOOLWEB / RAW[task])
+    failed = np.array([len(b) > 0 and all(v < 0 for v in b) for b in blocks])
+    return X, Y, failed
+
+
+def authors_ptools() -> np.ndarray:
+    m = scipy.io.loadmat(glob.glob(str(TOOLWEB / "cutting_lasagna_training_data_*.mat"))[0])
+    return np.delete(m["X"], DROP, axis=1)
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=int(os.environ.get("PTOOL_BENCH_SIM_N", 200)))
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", default=str(ROOT / "reports" / "bench" / "simulate.json"))
+    args = ap.parse_args(argv if argv is not None else [])
+    from ptool.batch import simulate_many
+    from ptool.simulate import TASKS
+
+    X_all = authors_ptools()
+    rng = np.random.default_rng(args.seed)
+    pick = np.sort(rng.choice(len(X_all), size=min(args.n, len(X_all)), replace=False))
+    table = pd.DataFrame(X_all[pick], columns=[f"v{i}" for i in range(21)],
+                         index=pd.Index(pick, name="ptool"))
+    table["grasp_kind"] = "superquadric"
+    table["action_kind"] = "superquadric"
+    report = {"n_ptools_per_task": int(len(pick)), "trials": 3, "workers": args.workers,
+              "cpu_count": os.cpu_count(), "tasks": {}}
+    total_s = 0.0
+    for task in TASKS:
+        load_before = os.getloadavg()[0]
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            df = simulate_many(table, task, trials=3, out_dir=tmp, chunk_size=10,
+                               workers=args.workers, seed=args.seed, on_invalid="fail")
+            wall = time.perf_counter() - t0
+        runs = 3 * len(df)
+        rate = runs / wall
+        per_task_75k = 15000 / rate
+        total_s += per_task_75k
+        reasons = pd.Series([r for t in range(3) for r in df[f"reason_{t}"]]).replace("", "ok")
+        reasons = reasons.str.split(":").str[0]
+        entry = {"runs": runs, "wall_s": round(wall, 2), "runs_per_s": round(rate, 2),
+                 "projected_15000_runs_min": round(per_task_75k / 60, 1),
+                 "worker_peak_rss_mb": round(float(df.attrs.get("worker_peak_rss_mb", np.nan)), 1),
+                 "load_avg_1min_before": round(load_before, 2),
+                 "load_avg_1min_after": round(os.getloadavg()[0], 2),
+                 "run_outcomes": {k: int(v) for k, v in reasons.value_counts().items()},
+                 "ptools_failed_fraction": round(float(df["value"].isna().mean()), 3),
+                 "value_quantiles_10_50_90": [round(float(q), 4) for q in
+                                              df["value"].quantile([0.1, 0.5, 0.9])]}
+        ref = authors(task)
+        if ref is not None:
+            _, Y, afail = ref
+            ours_fail = df["value"].isna().to_numpy()
+            their_fail = afail[pick]
+            both = ~ours_fail & ~their_fail
+            rho = spearmanr(df["value"].to_numpy()[both], Y[pick][both]).correlation if both.sum() > 2 else np.nan
+            rho_med = spearmanr(df["median"].to_numpy()[both], Y[pick][both]).correlation if both.sum() > 2 else np.nan
+            entry["fidelity"] = {
+                "n_valid_both": int(both.sum()),
+                "spearman_value_vs_authors": None if not np.isfinite(rho) else round(float(rho), 3),
+                "spearman_median_vs_authors": None if not np.isfinite(rho_med) else round(float(rho_med), 3),
+                "failure_flag_agreement": round(float(np.mean(ours_fail == their_fail)), 3),
+                "ours_failed_fraction": round(float(ours_fail.mean()), 3),
+                "authors_failed_fraction": round(float(their_fail.mean()), 3),
+            }
+        else:
+            entry["fidelity"] = "no authors' training runs for this task in the mirror"
+        report["tasks"][task] = entry
+        print(task, json.dumps(entry), file=sys.stderr)
+    report["projected_75000_runs_min"] = round(total_s / 60, 1)
+    report["mean_cpu_s_per_run"] = round(total_s * args.workers / 75000, 3)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=1) + "\n")
+    print(json.dumps(report, indent=1))
+    return report
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
