@@ -8,14 +8,18 @@ displaced at least 5 cm).
 PyBullet translation and departures:
 
 - Each of the 100 columns (a bottom and a top sphere, 1 cm diameter, 10 g each) is ONE rigid
-  body: a capsule of radius 5 mm and height 2 cm resting on the table (friction 0.5, linear
-  damping 0.5, angular damping 0.9); a pushed column may tip over (which then counts as its
-  displacement).  (Raising its rotational inertia to stop tipping gives NaNs in PyBullet 3.2.7
-  for maximal-coordinate bodies.)  The two layers therefore move together: the
-  vertical joint never matters when the tool moves horizontally, and one body per column halves
-  the bodies.  Columns stand 0.2 mm apart and touch when pushed.  Displacements are measured per
-  column and counted for both of its spheres.  Measured here: a multibody per column with two
-  sliders (x, y) cost ~4 ms per step idle, rigid bodies on the table ~1 ms.
+  body, a capsule of radius 5 mm and height 2 cm: the two layers move together (the authors'
+  vertical joint between them never matters when the tool moves horizontally) and one body per
+  column halves the bodies.  Displacements are measured per column (in x-y) and counted for
+  both of its spheres.
+- The cutting world has NO gravity and the columns do not touch the table: the dish's
+  resistance is linear and angular damping 0.9 instead of friction with the table.  The tool is
+  held at a fixed height by its rig, so gravity changes nothing else.  Reason: 100 resting
+  contacts with the table made a step cost ~1 ms more, and columns standing on a rounded end
+  (spheres, capsules) tip over on their own.
+- Columns stand on a 12 mm pitch (2 mm gaps) instead of touching: closer than that, PyBullet's
+  contact margin makes neighbours push each other apart at rest (every column "moved" 1 mm
+  before the tool arrived).
 - Placement by the cutting task frame (action axis along y, grasp -> action down): the lowest
   point of the action part 1 mm above the table top, its front 5 mm before the grid, centred on
   the grid's middle line (y = 0, between two rows of columns).
@@ -38,10 +42,10 @@ DT_S = 1 / 120
 SOLVER_ITERATIONS = 10
 N_GRID = 10
 SPHERE_R = 0.005
-PITCH_M = 0.0102
+PITCH_M = 0.012   # 2 mm gaps: closer columns repel through PyBullet's contact margin
 SPHERE_MASS_KG = 0.01
-COLUMN_FRICTION = 0.5
-COLUMN_DAMPING = 0.5
+COLUMN_FRICTION = 0.3
+COLUMN_DAMPING = 0.9
 SPEED_FREE, SPEED_CUT = 0.5, 0.25
 GROUP_TOOL, GROUP_FOOD, GROUP_TABLE = 1, 2, 4
 
@@ -58,8 +62,8 @@ def build_lasagne(c):
                                   basePosition=[xs[i], xs[j], TABLE_TOP_Z + 2 * SPHERE_R + 1e-4],
                                   useMaximalCoordinates=True)
             c.changeDynamics(b, -1, lateralFriction=COLUMN_FRICTION, linearDamping=COLUMN_DAMPING,
-                             angularDamping=0.9)
-            c.setCollisionFilterGroupMask(b, -1, GROUP_FOOD, GROUP_TOOL | GROUP_FOOD | GROUP_TABLE)
+                             angularDamping=COLUMN_DAMPING)
+            c.setCollisionFilterGroupMask(b, -1, GROUP_FOOD, GROUP_TOOL | GROUP_FOOD)
             bodies.append(b)
             xy.append((xs[i], xs[j]))
     return bodies, np.array(xy)
@@ -86,9 +90,10 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     offset = np.array([start_x - act[:, 0].max(),
                        -0.5 * (act[:, 1].max() + act[:, 1].min()) + rng.uniform(-1, 1) * 0.001 * jitter,
                        TABLE_TOP_Z + 0.001 - act[:, 2].min()])
+    c.setGravity(0, 0, 0)  # see the module docstring: no gravity, no dish contacts
     bodies, xy0 = build_lasagne(c)
     tbl = table(c)
-    c.setCollisionFilterGroupMask(tbl, -1, GROUP_TABLE, GROUP_TOOL | GROUP_FOOD)
+    c.setCollisionFilterGroupMask(tbl, -1, GROUP_TABLE, GROUP_TOOL)
     rig = build_rig(c, geom, rot, offset, [(p.JOINT_PRISMATIC, (1, 0, 0), offset)], visual=visual)
     for link in rig.tool_links:
         c.setCollisionFilterGroupMask(rig.body, link, GROUP_TOOL, GROUP_FOOD | GROUP_TABLE)

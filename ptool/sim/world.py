@@ -90,7 +90,7 @@ class Rig:
 
 
 def build_rig(c, geom: ToolGeometry, rot: np.ndarray, offset, drives, friction=0.6,
-              rgba=(0.2, 0.4, 0.8, 1), visual: bool = False) -> Rig:
+              rgba=(0.25, 0.45, 0.95, 1), visual: bool = False) -> Rig:
     """Put the p-tool (rotated by ``rot``, shifted by ``offset``) on a chain of driving joints.
 
     Parameters
@@ -119,8 +119,12 @@ def build_rig(c, geom: ToolGeometry, rot: np.ndarray, offset, drives, friction=0
         cen = w.mean(axis=0)
         loc = (w - cen).tolist()
         cols.append(c.createCollisionShape(p.GEOM_MESH, vertices=loc))
-        viss.append(c.createVisualShape(p.GEOM_MESH, vertices=loc, indices=_hull_indices(w - cen),
-                                        rgbaColor=list(rgba)) if visual else -1)
+        if visual:
+            nrm = (w - cen) / np.maximum(np.linalg.norm(w - cen, axis=1, keepdims=True), 1e-9)
+            viss.append(c.createVisualShape(p.GEOM_MESH, vertices=loc, normals=nrm.tolist(),
+                                            indices=_hull_indices(w - cen), rgbaColor=list(rgba)))
+        else:
+            viss.append(-1)
         masses.append(float(max(m, 1e-6)))
         poss.append((cen - last).tolist())
         parents.append(n_drive)  # fixed to the last driving link
@@ -145,12 +149,17 @@ def build_rig(c, geom: ToolGeometry, rot: np.ndarray, offset, drives, friction=0
 
 
 def _hull_indices(pts):
+    """Triangles of the convex hull of ``pts`` (centred near 0), counter-clockwise from outside."""
     from scipy.spatial import ConvexHull, QhullError
 
     try:
-        return ConvexHull(pts).simplices.reshape(-1).tolist()
+        tri = ConvexHull(pts).simplices.copy()
     except (QhullError, ValueError):
         return [0, 1, 2] if len(pts) >= 3 else [0, 0, 0]
+    a, b, c = pts[tri[:, 0]], pts[tri[:, 1]], pts[tri[:, 2]]
+    inward = np.einsum("ij,ij->i", np.cross(b - a, c - a), (a + b + c) / 3 - pts.mean(0)) < 0
+    tri[inward] = tri[inward][:, ::-1]
+    return tri.reshape(-1).tolist()
 
 
 def tool_link_states(c, rig: Rig) -> np.ndarray:
