@@ -1,0 +1,110 @@
+"""Assessing a tool: the chosen parts map back onto the input points, the pose is consistent,
+and bad input gives one clear error."""
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from ptool import PtoolError
+from ptool.assess import assess, clean_points
+from ptool.gp import TaskFunction
+from ptool.models import TaskModel, load_task_model
+from ptool.ptools import VECTOR_LOWER, VECTOR_UPPER
+
+TASK = "hammering_nail"
+
+
+def hammer(seed=0):
+    """A handle (cylinder along z, 24 cm) and a wide head (10 x 3 x 3 cm box) on top."""
+    rng = np.random.default_rng(seed)
+    t, z = rng.uniform(0, 2 * np.pi, 3000), rng.uniform(-0.12, 0.12, 3000)
+    handle = np.column_stack([0.012 * np.cos(t), 0.012 * np.sin(t), z])
+    head = rng.uniform([-0.05, -0.015, 0.12], [0.05, 0.015, 0.15], (1500, 3))
+    return np.vstack([handle, head]), np.repeat([0, 1], [3000, 1500])
+
+
+@pytest.fixture(scope="module")
+def model():
+    """A task function that prefers a long thin grasp part (a3 large, a1 small): a handle."""
+    rng = np.random.default_rng(0)
+    X = rng.uniform(VECTOR_LOWER, VECTOR_UPPER, (300, 21))
+    X[:, :3] = rng.uniform(0.005, 0.2, (300, 3))
+    y = X[:, 2] - 3 * X[:, 0]
+    relevant = np.full(21, 1e3)
+    relevant[[0, 2]] = 3.0
+    gp = TaskFunction(optimize=False, length_scale=relevant, noise_variance=1e-4).fit(X, y)
+    return TaskModel(TASK, gp, (0.0, 0.02, 0.05), X[np.argmax(y)], ("superquadric",) * 2)
+
+
+def test_segmented_hammer_is_held_by_its_handle(model):
+    points, segments = hammer()
+    a = assess(points, 0.5, TASK, segments=segments, models={TASK: model})
+    handle = np.isin(a.grasp_indices, np.arange(3000))
+    assert handle.sum() > 0.9 * 3000 and handle.mean() > 0.75   # (a seed cut may take a
+    assert np.isin(a.action_indices, np.arange(3000, 4500)).all()  # slice of the head too)
+    assert not set(a.grasp_indices) & set(a.action_indices)
+    assert abs(a.grasp_axis[2]) > 0.95                      # along the handle
+    assert_allclose(a.grasp_center, [0, 0, 0], atol=0.02)
+    assert a.action_center[2] > 0.1                         # the head, up top
+    assert 1 <= a.rating <= 4 and a.std >= 0
+    assert_allclose(np.linalg.norm(a.quaternion), 1.0)
+    json.dumps(a.to_dict())
+
+
+def test_unsegmented_cloud_in_millimetres_is_converted_and_seeded(model):
+    points, _ = hammer()
+    a = assess(points * 1000, 0.5, TASK, models={TASK: model})
+    assert any("millimetres" in note for note in a.notes)
+    assert np.ptp(points[a.grasp_indices][:, 2]) > 0.1
+    assert len(a.grasp_indices) + len(a.action_indices) <= len(points)
+
+
+def test_same_seed_same_answer(model):
+    points, segments = hammer()
+    first = assess(points, 0.5, TASK, segments=segments, models={TASK: model}).to_dict()
+    again = assess(points, 0.5, TASK, segments=segments, models={TASK: model}).to_dict()
+    assert first == again
+
+
+@pytest.mark.parametrize("points, message", [
+    (np.zeros((0, 3)), "no points"),
+    (np.zeros((1, 3)), "at least 10"),
+    (np.ones((50, 3)), "all points coincide"),
+    (np.full((50, 3), np.nan), "NaN or infinite"),
+    (np.random.default_rng(0).random((50, 3)) * 1e7, "too large even in millimetres"),
+    (np.zeros((50, 2)), r"shape \(n, 3\)"),
+])
+def test_bad_points(points, message):
+    with pytest.raises(PtoolError, match=message):
+        clean_points(points)
+
+
+@pytest.mark.parametrize("mass", [-1.0, 0.0, 500.0, float("nan")])
+def test_bad_mass(model, mass):
+    points, segments = hammer()
+    with pytest.raises(PtoolError, match="mass"):
+        assess(points, mass, TASK, segments=segments, models={TASK: model})
+
+
+def test_unknown_task_and_missing_models(tmp_path):
+    points, _ = hammer()
+    with pytest.raises(PtoolError, match="unknown task 'juggling'"):
+        assess(points, 0.5, "juggling", models=tmp_path)
+    with pytest.raises(PtoolError, match="no model for task"):
+        assess(points, 0.5, TASK, models=tmp_path)
+
+
+def test_model_files_round_trip_and_corruption_is_refused(model, tmp_path):
+    model.save(tmp_path)
+    loaded = load_task_model(TASK, tmp_path)
+    X = np.tile(model.ideal_vector, (3, 1))
+    assert_allclose(loaded.predict(X)[0], model.predict(X)[0])
+    assert loaded.thresholds == model.thresholds
+    (tmp_path / f"{TASK}.json").write_text("{not json")
+    with pytest.raises(PtoolError, match="corrupted model file"):
+        load_task_model(TASK, tmp_path)
+    model.save(tmp_path)
+    (tmp_path / f"{TASK}.npz").write_bytes(b"\x80\x04pickle")
+    with pytest.raises(PtoolError, match="not a valid task-function file"):
+        load_task_model(TASK, tmp_path)
