@@ -419,11 +419,13 @@ def fit_superquadric(points: np.ndarray, kinds: tuple[str, ...] = KINDS, seed: i
         for kind in kinds:
             trials = [fit_model(coarse, start, COARSE_MAX_NFEV)
                       for start in initial_guesses(points, kind)]
-            spread = [surface_distance(t, coarse).mean() for t in trials]
-            sq = fit_model(points, trials[int(np.argmin(spread))], FINE_MAX_NFEV)
-            error = fit_error(sq, points, seed)
-            if error < best.error or best.sq is None:
-                best = FitResult(sq, error)
+            distance = [surface_distance(t, coarse).mean() for t in trials]
+            coarse_error = [fit_error(t, coarse, seed) for t in trials]
+            for i in sorted({int(np.argmin(distance)), int(np.argmin(coarse_error))}):
+                sq = fit_model(points, trials[i], FINE_MAX_NFEV)
+                error = fit_error(sq, points, seed)
+                if error < best.error or best.sq is None:
+                    best = FitResult(sq, error)
     if not np.isfinite(best.error):
         return FitResult(best.sq, best.error, "fit error is infinite: some point is more than "
                          f"{MAX_FIT_DISTANCE_M} m from the fitted surface or vice versa")
