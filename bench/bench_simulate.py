@@ -96,6 +96,7 @@ def main(argv=None) -> dict:
     report = {"n_ptools_per_task": int(len(pick)), "trials": 3, "workers": args.workers,
               "cpu_count": os.cpu_count(), "tasks": {}}
     total_s = 0.0
+    total_cpu_s = 0.0
     for task in TASKS:
         load_before = os.getloadavg()[0]
         with tempfile.TemporaryDirectory() as tmp:
@@ -105,11 +106,14 @@ def main(argv=None) -> dict:
             wall = time.perf_counter() - t0
         runs = 3 * len(df)
         rate = runs / wall
+        cpu_per_run = float(df.attrs.get("cpu_s", np.nan)) / runs
         per_task_75k = 15000 / rate
         total_s += per_task_75k
+        total_cpu_s += 15000 * cpu_per_run
         reasons = pd.Series([r for t in range(3) for r in df[f"reason_{t}"]]).replace("", "ok")
         reasons = reasons.str.split(":").str[0]
         entry = {"runs": runs, "wall_s": round(wall, 2), "runs_per_s": round(rate, 2),
+                 "cpu_s_per_run": round(cpu_per_run, 4),
                  "projected_15000_runs_min": round(per_task_75k / 60, 1),
                  "worker_peak_rss_mb": round(float(df.attrs.get("worker_peak_rss_mb", np.nan)), 1),
                  "load_avg_1min_before": round(load_before, 2),
@@ -138,8 +142,11 @@ def main(argv=None) -> dict:
             entry["fidelity"] = "no authors' training runs for this task in the mirror"
         report["tasks"][task] = entry
         print(task, json.dumps(entry), file=sys.stderr)
-    report["projected_75000_runs_min"] = round(total_s / 60, 1)
-    report["mean_cpu_s_per_run"] = round(total_s * args.workers / 75000, 3)
+    report["projected_75000_runs_min_wall"] = round(total_s / 60, 1)
+    report["mean_cpu_s_per_run"] = round(total_cpu_s / 75000, 4)
+    report["projected_75000_runs_min_from_cpu_on_2_free_cores"] = round(total_cpu_s / 2 / 60, 1)
+    report["note"] = ("wall-clock figures depend on what else the 2 cores were running (see the "
+                      "load averages); the CPU-time projection assumes 2 otherwise idle cores")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=1) + "\n")

@@ -39,10 +39,10 @@ KIND_COLUMNS = ("grasp_kind", "action_kind")
 # --------------------------------------------------------------------------- inputs
 def _vector_columns(df: pd.DataFrame) -> list:
     try:
-        from ptool.ptools import VECTOR_COLUMNS  # the geometry module's names, when defined
+        from ptool.ptools import VECTOR_NAMES  # the geometry module's column names
 
-        if all(c in df.columns for c in VECTOR_COLUMNS):
-            return list(VECTOR_COLUMNS)
+        if all(c in df.columns for c in VECTOR_NAMES):
+            return list(VECTOR_NAMES)
     except (ImportError, AttributeError):
         pass
     if all(f"v{i}" in df.columns for i in range(21)):
@@ -91,7 +91,12 @@ def as_table(ptools) -> pd.DataFrame:
 
 # --------------------------------------------------------------------------- one chunk
 def _run_rows(rows: list, task: str, trials: int, seed: int, on_invalid: str):
-    """Simulate rows [(label, vector, grasp_kind, action_kind)]; return (records, peak RSS MB)."""
+    """Simulate rows [(label, vector, grasp_kind, action_kind)].
+
+    Returns (records, peak RSS of this process in MB, CPU seconds spent)."""
+    import time
+
+    cpu0 = time.process_time()
     recs = []
     for label, vec, gk, ak in rows:
         values, reasons = [], []
@@ -108,7 +113,7 @@ def _run_rows(rows: list, task: str, trials: int, seed: int, on_invalid: str):
             reasons = [f"invalid p-tool: {exc}"] * trials
         recs.append(_record(label, task, values, reasons))
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    return recs, peak
+    return recs, peak, time.process_time() - cpu0
 
 
 def _record(label, task, values, reasons) -> dict:
@@ -154,8 +159,8 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
 
     Parameters
     ----------
-    ptools : DataFrame (21 vector columns + grasp_kind, action_kind), (n, 21) array, or a list
-        of vectors / PTool objects.
+    ptools : DataFrame (the 21 vector columns named ``ptool.ptools.VECTOR_NAMES``, or v0..v20,
+        plus grasp_kind and action_kind), (n, 21) array, or a list of vectors / PTool objects.
     task : one of ptool.simulate.TASKS.
     trials : runs per p-tool (trial t seeded from (seed, t)).
     out_dir : folder for the chunk files and manifest (required).
@@ -173,7 +178,8 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     -------
     DataFrame indexed by p-tool with task, value_t and reason_t per trial, value (mean of valid
     runs), median, n_failed and reasons; ``df.attrs["worker_peak_rss_mb"]`` holds the largest
-    worker peak RSS seen in this call (NaN when every chunk was already on disk).
+    worker peak RSS seen in this call (NaN when every chunk was already on disk) and
+    ``df.attrs["cpu_s"]`` the CPU seconds the workers spent.
     """
     check_task(task)
     if out_dir is None:
@@ -226,11 +232,13 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
         bar.disable = True
     bar.update(len(table) - sum(len(rows_of(k)) for k in todo))
     peak = float("nan")
+    cpu = 0.0
 
-    def finish(k, recs, pk):
-        nonlocal peak
+    def finish(k, recs, pk, cpu_s):
+        nonlocal peak, cpu
         _write_atomic(pd.DataFrame(recs), paths[k])
         peak = pk if not np.isfinite(peak) else max(peak, pk)
+        cpu += cpu_s
         bar.update(len(recs))
 
     if todo:
@@ -244,6 +252,7 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     df = df.set_index("ptool")
     df.index.name = table.index.name
     df.attrs["worker_peak_rss_mb"] = peak
+    df.attrs["cpu_s"] = cpu  # CPU seconds the workers spent on the chunks run in this call
     return df
 
 
@@ -266,14 +275,15 @@ def _run_on_dask(todo, rows_of, task, trials, seed, on_invalid, scheduler, worke
         for f in as_completed(list(futs)):
             k = futs[f]
             try:
-                recs, pk = f.result()
+                recs, pk, cpu_s = f.result()
             except PtoolError:
                 raise
             except Exception as exc:  # noqa: BLE001 - a worker died: run the rows one by one
                 print(f"chunk {k}: {type(exc).__name__}; retrying its p-tools one by one",
                       file=sys.stderr)
-                recs, pk = _rows_one_by_one(client, rows_of(k), task, trials, seed, on_invalid)
-            finish(k, recs, pk)
+                recs, pk, cpu_s = _rows_one_by_one(client, rows_of(k), task, trials, seed,
+                                                   on_invalid)
+            finish(k, recs, pk, cpu_s)
     finally:
         client.close()
         if cluster is not None:
@@ -281,16 +291,16 @@ def _run_on_dask(todo, rows_of, task, trials, seed, on_invalid, scheduler, worke
 
 
 def _rows_one_by_one(client, rows, task, trials, seed, on_invalid):
-    recs, peak = [], 0.0
+    recs, peak, cpu = [], 0.0, 0.0
     for row in rows:
         try:
-            r, pk = client.submit(_run_rows, [row], task, trials, seed, on_invalid,
-                                  pure=False, retries=0).result()
+            r, pk, cpu_s = client.submit(_run_rows, [row], task, trials, seed, on_invalid,
+                                         pure=False, retries=0).result()
             recs += r
-            peak = max(peak, pk)
+            peak, cpu = max(peak, pk), cpu + cpu_s
         except PtoolError:
             raise
         except Exception as exc:  # noqa: BLE001
             why = f"error: worker crashed ({type(exc).__name__})"
             recs.append(_record(row[0], task, [float("nan")] * trials, [why] * trials))
-    return recs, peak
+    return recs, peak, cpu

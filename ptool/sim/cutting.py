@@ -95,8 +95,8 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     tbl = table(c)
     c.setCollisionFilterGroupMask(tbl, -1, GROUP_TABLE, GROUP_TOOL)
     rig = build_rig(c, geom, rot, offset, [(p.JOINT_PRISMATIC, (1, 0, 0), offset)], visual=visual)
-    for link in rig.tool_links:
-        c.setCollisionFilterGroupMask(rig.body, link, GROUP_TOOL, GROUP_FOOD | GROUP_TABLE)
+    # the tool's links keep PyBullet's default group 1 (= GROUP_TOOL) and mask (all): group
+    # masks set on multibody links have no effect in PyBullet 3.2.7, on rigid bodies they do
     scene = {"rig": rig, "targets": bodies}
     if visual:
         return np.nan, "", scene

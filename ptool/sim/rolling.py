@@ -52,7 +52,6 @@ PRESS_N = 100.0
 SPIN_FREE, SPIN_PRESSED = 15.0, 10.0
 ADVANCE_SPEED = 0.25
 DESCENT_SPEED = 0.2
-GROUP_TOOL, GROUP_DOUGH, GROUP_TABLE = 1, 2, 4
 
 
 def build_dough(c, heights: np.ndarray):
@@ -79,8 +78,6 @@ def build_dough(c, heights: np.ndarray):
                              lateralFriction=0.8, jointLowerLimit=H_FLOOR - h, jointUpperLimit=0.0)
             c.setJointMotorControl2(b, 0, p.VELOCITY_CONTROL, targetVelocity=0.0,
                                     force=CELL_FRICTION_N)
-            # cells collide with the tool only (never with each other or the table)
-            c.setCollisionFilterGroupMask(b, 0, GROUP_DOUGH, GROUP_TOOL)
             bodies.append(b)
     return bodies
 
@@ -110,11 +107,14 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     rig = build_rig(c, geom, rot, offset,
                     [(p.JOINT_PRISMATIC, (1, 0, 0), pivot), (p.JOINT_PRISMATIC, (0, 0, 1), pivot),
                      (p.JOINT_REVOLUTE, (0, 1, 0), pivot)], visual=visual)
-    c.setCollisionFilterGroupMask(tbl, -1, GROUP_TABLE, GROUP_TOOL)
+    # (collision group masks do not work on multibody links in PyBullet 3.2.7: filter pairs)
+    for b in cells:  # cells never touch the table
+        c.setCollisionFilterPair(b, tbl, 0, -1, 0)
     for link, owner in zip(rig.tool_links, geom.piece_part):
-        # the action part meets dough and table; the grasp part (held by the hand) nothing
-        c.setCollisionFilterGroupMask(rig.body, link, GROUP_TOOL,
-                                      GROUP_DOUGH | GROUP_TABLE if owner == "action" else 0)
+        if owner == "grasp":  # the grasp part (held by the hand) touches nothing
+            c.setCollisionFilterPair(rig.body, tbl, link, -1, 0)
+            for b in cells:
+                c.setCollisionFilterPair(rig.body, b, link, 0, 0)
     # the tool can never go below the table top
     c.changeDynamics(rig.body, 1, jointLowerLimit=TABLE_TOP_Z - float(offset[2] + act[:, 2].min()),
                      jointUpperLimit=1.0)

@@ -5,10 +5,11 @@ action), each a superquadric (convex: one convex hull) or a superparaboloid (an 
 shell cut into convex patches, because PyBullet collides any moving mesh as its convex hull and a
 single bowl mesh would be a solid lump that holds no grains).
 
-Geometry comes from ``ptool.ptools`` / ``ptool.superquadric`` (the geometry module) when it is
-importable; until then (and as a fallback) the 21-number vector is parsed here with the layout of
-docs/REFERENCE.md and the surfaces are sampled from the published superquadric /
-superparaboloid formulas.
+Geometry comes from the geometry module: ``ptool.ptools.PTool.from_vector`` parses a vector and
+``ptool.superquadric.superquadric_mesh`` gives each superquadric part's convex hull.  Bowls are cut
+into patches here (same superparaboloid formula and convention: apex at the part origin,
+opening to +z).  A fallback parser/sampler (same layout and conventions) is kept for when the
+geometry module cannot be imported.
 
 The tool is returned as a :class:`ToolGeometry` (pieces in the p-tool's canonical frame: grasp
 centred at the origin, long axis on z), which the task worlds place (``placement.py``) and attach
@@ -137,7 +138,15 @@ def coerce_ptool(ptool, grasp_kind="superquadric", action_kind="superquadric"):
         if not (np.isfinite(mass) and 0.001 - 1e-9 <= mass <= 1.0 + 1e-9):
             raise PtoolError(f"p-tool mass {mass} kg is outside [0.001, 1] kg")
         return _part_from_sq(ptool.grasp), _part_from_sq(ptool.action), mass
-    return parts_from_vector(ptool, grasp_kind, action_kind)
+    v = validate_vector(ptool)
+    try:  # the geometry module's p-tool when it exists (same layout and ZYZ convention)
+        from ptool.ptools import PTool
+    except ImportError:
+        return parts_from_vector(v, grasp_kind, action_kind)
+    _check_kind(grasp_kind)
+    _check_kind(action_kind)
+    pt = PTool.from_vector(v, grasp_kind=grasp_kind, action_kind=action_kind)
+    return _part_from_sq(pt.grasp), _part_from_sq(pt.action), float(pt.mass_kg)
 
 
 # --------------------------------------------------------------------------- surfaces

@@ -19,6 +19,9 @@ from .tool_body import ToolGeometry
 
 TABLE_TOP_Z = 0.78
 DUMMY_MASS_KG = 1e-3
+# Contact points are kept in a manifold while closer than this (PyBullet default 0.02 m):
+# 2 mm halves the step time of the dough, lasagne and grain worlds (fewer speculative rows).
+CONTACT_BREAKING_THRESHOLD_M = 0.002
 
 
 @contextlib.contextmanager
@@ -63,7 +66,8 @@ def new_client(dt_s: float, solver_iterations: int):
     with _quiet_stdout():
         c = bullet_client.BulletClient(p.DIRECT)
     c.setPhysicsEngineParameter(fixedTimeStep=dt_s, numSolverIterations=solver_iterations,
-                                numSubSteps=0, deterministicOverlappingPairs=1)
+                                numSubSteps=0, deterministicOverlappingPairs=1,
+                                contactBreakingThreshold=CONTACT_BREAKING_THRESHOLD_M)
     c.setGravity(0, 0, -9.81)
     return c
 
