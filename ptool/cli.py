@@ -1,28 +1,94 @@
 """The ``ptool`` command line. Errors a user can cause print one line and exit non-zero."""
 import argparse
 import sys
+from pathlib import Path
 
 import yaml
 
 from .errors import PtoolError
+from .labels import TASKS
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr, exit code 2."""
+
+    def error(self, message):
+        print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(2)
 
 
 def _notebook(args: argparse.Namespace) -> None:
     from .notebook import run_notebook
 
     parameters = {key: yaml.safe_load(value) for key, value in args.parameter}
-    html = run_notebook(args.name, parameters)
+    html = run_notebook(args.name, parameters, report_name=args.report_name)
     print(html)
 
 
+MESH_SAMPLE_POINTS = 20_000
+GREY, RED, GREEN = (150, 150, 150), (220, 30, 30), (30, 180, 30)
+
+
+def _assess(args: argparse.Namespace) -> None:
+    import json
+
+    import numpy as np
+
+    from .assess import assess
+    from .io import load_cloud, sample_surface, save_ply
+
+    cloud = load_cloud(args.cloud)
+    if cloud.faces is not None and len(cloud.faces) and len(cloud) < MESH_SAMPLE_POINTS // 4:
+        cloud = sample_surface(cloud, MESH_SAMPLE_POINTS, seed=args.seed)
+        print(f"ptool: {args.cloud} is a mesh with few vertices; sampled "
+              f"{MESH_SAMPLE_POINTS} surface points (indices refer to them)", file=sys.stderr)
+    result = assess(cloud, args.mass, args.task, seed=args.seed, models=args.models)
+    results = result if args.task == "all" else {args.task: result}
+    if args.json:
+        print(json.dumps({t: a.to_dict() for t, a in results.items()}, indent=1))
+    else:
+        for a in results.values():
+            print(_describe(a))
+    if args.out:
+        for task, a in results.items():
+            colors = np.tile(np.array(GREY, np.uint8), (len(cloud), 1))
+            colors[a.grasp_indices], colors[a.action_indices] = RED, GREEN
+            out = args.out if len(results) == 1 else args.out.with_name(
+                f"{args.out.stem}_{task}{args.out.suffix}")
+            save_ply(type(cloud)(cloud.points, cloud.normals, cloud.faces), out, colors)
+            print(f"ptool: wrote {out} (red: grasp, green: action, grey: unused)", file=sys.stderr)
+
+
+def _describe(a) -> str:
+    def v(x):
+        return "(" + ", ".join(f"{c:+.3f}" for c in x) + ")"
+    lines = [f"{a.task}: rating {a.rating} (predicted value {a.value:.4g} +- {a.std:.2g}; "
+             f"{a.candidates} p-tools scored)",
+             f"  hold {len(a.grasp_indices)} points around {v(a.grasp_center)} m, axis {v(a.grasp_axis)}",
+             f"  action part: {len(a.action_indices)} points at {v(a.action_center)} m, "
+             f"facing {v(a.action_direction)}",
+             f"  tool orientation in the task frame (quaternion x, y, z, w): {v(a.quaternion)}"]
+    return "\n".join(lines + [f"  note: {n}" for n in a.notes])
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="ptool", description=__doc__)
+    parser = Parser(prog="ptool", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     nb = commands.add_parser("notebook", help="run notebooks/NAME.ipynb through papermill")
     nb.add_argument("name", help="notebook name without .ipynb, e.g. 01_datasets")
     nb.add_argument("-p", "--parameter", nargs=2, action="append", default=[],
                     metavar=("KEY", "VALUE"), help="notebook parameter (VALUE parsed as YAML)")
+    nb.add_argument("--report-name", help="name of the executed copy and HTML (default: NAME)")
     nb.set_defaults(run=_notebook)
+    ass = commands.add_parser("assess", help="rate a tool for a task and give its grasp pose")
+    ass.add_argument("cloud", type=Path, help="point cloud or mesh (PLY, PCD, XYZ, OBJ, STL, OFF)")
+    ass.add_argument("--task", required=True, choices=TASKS + ("all",))
+    ass.add_argument("--mass", required=True, type=float, help="tool mass in kg")
+    ass.add_argument("--json", action="store_true", help="print every field as JSON (SI units)")
+    ass.add_argument("--out", type=Path, help="write the cloud coloured by part (PLY)")
+    ass.add_argument("--models", type=Path, help="folder of task models (default: models/)")
+    ass.add_argument("--seed", type=int, default=0)
+    ass.set_defaults(run=_assess)
     return parser
 
 

@@ -57,3 +57,92 @@ def label_histograms(labels: pd.DataFrame) -> plt.Figure:
     axes.flat[-1].legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+def calibration_plot(cal, truth: np.ndarray, task: str) -> plt.Figure:
+    """Each training tool's best value against its label, with the calibrated thresholds."""
+    rng = np.random.default_rng(0)
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    ax.scatter(cal.best_values, truth + rng.uniform(-0.15, 0.15, len(truth)), s=12)
+    for t in cal.thresholds:
+        ax.axvline(t, color="tab:red", lw=1)
+    ax.set_yticks([1, 2, 3, 4])
+    ax.set_xlabel("best p-tool value (simulation units)")
+    ax.set_ylabel("label")
+    ax.set_title(f"{task}: thresholds {', '.join(f'{t:.4g}' for t in cal.thresholds)}; "
+                 f"Metric 1 = {cal.metric1:.3f}", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def rating_histograms(sets: dict[str, np.ndarray]) -> plt.Figure:
+    """Side-by-side bars of rating counts (1-4) for each named set of ratings."""
+    fig, ax = plt.subplots(figsize=(6, 3))
+    width = 0.8 / len(sets)
+    for k, (name, ratings) in enumerate(sets.items()):
+        counts = np.bincount(np.asarray(ratings, dtype=int), minlength=5)[1:]
+        ax.bar(np.arange(1, 5) + (k - (len(sets) - 1) / 2) * width, counts, width, label=name)
+    ax.set_xticks([1, 2, 3, 4])
+    ax.set_xlabel("rating")
+    ax.set_ylabel("p-tools")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def relevance_plot(gp, task: str) -> plt.Figure:
+    """Bar chart of 1 / ARD length-scale (standardised units) per p-tool number."""
+    from .ptools import VECTOR_NAMES
+
+    relevance = 1.0 / np.exp(gp.theta_[1:-1])
+    fig, ax = plt.subplots(figsize=(9, 3))
+    ax.bar(range(len(relevance)), relevance)
+    ax.set_xticks(range(len(relevance)), VECTOR_NAMES, rotation=70, fontsize=7)
+    ax.set_ylabel("1 / length-scale")
+    ax.set_title(f"{task}: which p-tool numbers matter", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+PART_COLOURS = np.array([[0.67, 0.67, 0.67], [0.86, 0.12, 0.12], [0.12, 0.71, 0.12]])
+
+
+def part_gallery(points: dict[str, np.ndarray], parts: dict[tuple[str, str], np.ndarray],
+                 tasks: list[str]) -> plt.Figure:
+    """Fig. 1-style thumbnails: one row per tool, one column per task; points coloured red
+    (grasp), green (action) or grey (unused). ``parts[(tool, task)]`` holds 0/1/2 per point."""
+    tools = list(points)
+    fig, axes = plt.subplots(len(tools), len(tasks), figsize=(1.7 * len(tasks), 1.5 * len(tools)),
+                             squeeze=False)
+    for i, tool in enumerate(tools):
+        xy = principal_view(points[tool])
+        for j, task in enumerate(tasks):
+            ax = axes[i, j]
+            ax.set_axis_off()
+            labels = parts.get((tool, task))
+            if labels is None:
+                continue
+            ax.scatter(xy[:, 0], xy[:, 1], c=PART_COLOURS[labels], s=0.4, linewidths=0)
+            ax.set_aspect("equal")
+            if i == 0:
+                ax.set_title(task.replace("_", " "), fontsize=8)
+        axes[i, 0].text(-0.05, 0.5, tool, transform=axes[i, 0].transAxes, ha="right",
+                        va="center", fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def confusion_plots(tables: dict[str, pd.DataFrame]) -> plt.Figure:
+    """4 x 4 heatmaps of (true rating, predicted rating) counts, one per named table."""
+    fig, axes = plt.subplots(1, len(tables), figsize=(2.8 * len(tables), 2.8), squeeze=False)
+    for ax, (name, table) in zip(axes.flat, tables.items()):
+        ax.imshow(table.to_numpy(), cmap="Blues")
+        for (r, c), n in np.ndenumerate(table.to_numpy()):
+            ax.text(c, r, str(n), ha="center", va="center", fontsize=8)
+        ax.set_xticks(range(4), [1, 2, 3, 4])
+        ax.set_yticks(range(4), [1, 2, 3, 4])
+        ax.set_xlabel("predicted")
+        ax.set_ylabel("label")
+        ax.set_title(name, fontsize=9)
+    fig.tight_layout()
+    return fig

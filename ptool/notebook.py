@@ -19,8 +19,12 @@ KERNEL = "python3"
 VOLATILE_CELL_KEYS = ("papermill", "execution", "ExecuteTime", "collapsed", "scrolled")
 
 
-def run_notebook(name: str, parameters: dict | None = None, root: Path | None = None) -> Path:
+def run_notebook(name: str, parameters: dict | None = None, root: Path | None = None,
+                 report_name: str | None = None) -> Path:
     """Execute ``notebooks/<name>.ipynb``; return the path of the HTML report.
+
+    ``report_name`` (default ``name``) names the executed copy and the HTML, so one notebook
+    run once per task (``03_simulate_hammering_nail``) keeps one report per run.
 
     Raises `PtoolError` when the notebook does not exist or a cell fails (the executed copy,
     with the failing cell's traceback, is still written for inspection).
@@ -32,8 +36,9 @@ def run_notebook(name: str, parameters: dict | None = None, root: Path | None = 
     if not source.is_file():
         known = ", ".join(sorted(p.stem for p in (root / "notebooks").glob("*.ipynb")))
         raise PtoolError(f"{source}: no such notebook (known: {known or 'none'})")
-    executed = root / "reports" / "notebooks" / f"{name}.ipynb"
-    html = root / "reports" / "html" / f"{name}.html"
+    report_name = report_name or name
+    executed = root / "reports" / "notebooks" / f"{report_name}.ipynb"
+    html = root / "reports" / "html" / f"{report_name}.html"
     executed.parent.mkdir(parents=True, exist_ok=True)
     html.parent.mkdir(parents=True, exist_ok=True)
     env = {"PYTHONHASHSEED": "0"}

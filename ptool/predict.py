@@ -1,0 +1,119 @@
+"""Ratings of test tools by every method: ours (`assess`), ScW, and the constant rating.
+
+Test tools are assessed as a robot would meet them: from the scan alone (the authors'
+segmentation in the PLY is ignored unless ``use_given_segments``), with their labelled mass.
+ScW is trained and calibrated on ToolWeb only, from the authors' segments; on test tools it
+gets the best automatic segmentation, as the original gets CPC segments.
+"""
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pandas as pd
+
+from .assess import candidates, choose, clean_points
+from .calibration import calibrate_thresholds, metric1, ratings_from_thresholds
+from .errors import PtoolError
+from .io import load_cloud
+from .models import load_task_model
+from .scw import ScW, tool_descriptors
+from .segmentation import segment_cloud
+
+POSE_COLUMNS = ("grasp_center_m", "grasp_axis", "action_center_m", "action_direction",
+                "quaternion_xyzw")
+DISPLAY_POINTS = 1500
+
+
+def display_indices(n: int) -> np.ndarray:
+    """The (seeded) subset of a cloud's n points shown in figures."""
+    return np.sort(np.random.default_rng(0).choice(n, min(n, DISPLAY_POINTS), replace=False))
+
+
+def part_labels(n: int, grasp: np.ndarray, action: np.ndarray) -> np.ndarray:
+    """(n,) uint8: 0 unused, 1 grasp, 2 action."""
+    labels = np.zeros(n, dtype=np.uint8)
+    labels[grasp], labels[action] = 1, 2
+    return labels
+
+
+def constant_ratings(toolweb_labels: pd.DataFrame) -> dict[str, int]:
+    """Per task, the single rating with the best Metric 1 on ToolWeb's labels."""
+    best = {}
+    for task, group in toolweb_labels.groupby("task"):
+        scores = [metric1(np.full(len(group), r), group.rating) for r in (1, 2, 3, 4)]
+        best[task] = int(np.argmax(scores) + 1)
+    return best
+
+
+def scw_descriptors(cloud, segments=None, seed: int = 0) -> np.ndarray:
+    """ScW descriptors of a cloud: its given segments, else its best automatic segmentation."""
+    points, _ = clean_points(cloud.points)
+    if segments is None:
+        found = segment_cloud(points, seed=seed)
+        segments = found[0].labels if found else np.zeros(len(points), dtype=np.int64)
+    return tool_descriptors(points, np.asarray(segments), normals=cloud.normals, seed=seed)
+
+
+def train_scw(descriptors: dict[str, np.ndarray], labels: pd.DataFrame, n_ideal: int,
+              nu: float, steps: int = 100) -> tuple[ScW, tuple]:
+    """One task's ScW model from ToolWeb: an SVM on up to ``n_ideal`` tools rated 4 (first by
+    name), and thresholds calibrated on every labelled tool's score."""
+    rated = labels.set_index("tool")["rating"]
+    tools = sorted(set(descriptors) & set(rated.index))
+    ideal = [t for t in tools if rated[t] == 4][:n_ideal]
+    if not ideal:
+        raise PtoolError("ScW needs at least one ToolWeb tool rated 4 for the task")
+    model = ScW(nu=nu).fit([descriptors[t] for t in ideal])
+    scores = {t: [model.score(descriptors[t])] for t in tools}
+    cal = calibrate_thresholds(scores, {t: int(rated[t]) for t in tools}, steps=steps)
+    return model, cal.thresholds
+
+
+def _assess_one(item: tuple) -> list[dict]:
+    """Our rating and pose for every task of one test tool (runs in a worker process)."""
+    dataset, tool, path, mass_kg, tasks, models_dir, use_given, seed = item
+    cloud = load_cloud(path)
+    segments = cloud.segments if use_given else None
+    rows = []
+    try:
+        cands = candidates(cloud.points, mass_kg, segments, seed, name=tool)
+        shown = display_indices(len(cloud))
+        for task in tasks:
+            a = choose(cands, load_task_model(task, models_dir))
+            d = a.to_dict()
+            parts = part_labels(len(cloud), a.grasp_indices, a.action_indices)[shown]
+            rows.append({"dataset": dataset, "tool": tool, "task": task, "ours": a.rating,
+                         "value": a.value, "std": a.std, "candidates": a.candidates,
+                         "grasp_points": len(a.grasp_indices), "action_points": len(a.action_indices),
+                         **{c: d[c] for c in POSE_COLUMNS}, "parts_shown": parts.tolist(),
+                         "error": ""})
+    except PtoolError as exc:
+        rows = [{"dataset": dataset, "tool": tool, "task": t, "ours": 1, "error": str(exc)}
+                for t in tasks]
+    return rows
+
+
+def assess_test_tools(index: pd.DataFrame, tasks: tuple, models_dir, use_given_segments: bool,
+                      seed: int, workers: int = 2) -> pd.DataFrame:
+    """Our predictions for every test tool: ``index`` rows of dataset, tool, path, mass_kg.
+
+    A tool that cannot be assessed gets rating 1 (the robot would not pick it) and its error.
+    """
+    items = [(r.dataset, r.tool, r.path, r.mass_kg, tuple(tasks), str(models_dir),
+              use_given_segments, seed) for r in index.itertuples()]
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            rows = [row for result in pool.map(_assess_one, items) for row in result]
+    else:
+        rows = [row for item in items for row in _assess_one(item)]
+    return pd.DataFrame(rows)
+
+
+def scw_ratings(test_descriptors: dict, models: dict[str, tuple]) -> pd.DataFrame:
+    """ScW ratings: rows of (dataset, tool) key, task, scw; ``models`` task -> (ScW, thresholds)."""
+    rows = []
+    for key, desc in test_descriptors.items():
+        for task, (model, thresholds) in models.items():
+            score = model.score(desc)
+            rows.append({"dataset": key[0], "tool": key[1], "task": task, "scw_score": score,
+                         "scw": int(ratings_from_thresholds([score], thresholds)[0])})
+    return pd.DataFrame(rows)

@@ -1,0 +1,70 @@
+"""Learning steps: calibration on ToolWeb-like tables, reuse of finished runs, balancing."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from ptool.balance import is_balanced
+from ptool.gp import TaskFunction
+from ptool.ptools import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
+from ptool.training import (balanced_set, calibrate, ptool_keys, simulate_reusing, task_model,
+                            training_values)
+
+
+def ptool_table(n, seed=0):
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(VECTOR_LOWER, VECTOR_UPPER, (n, 21))
+    X[:, :14] = rng.uniform(0.01, 0.1, (n, 14))
+    table = pd.DataFrame(X, columns=list(VECTOR_NAMES))
+    table["grasp_kind"] = "superquadric"
+    table["action_kind"] = "superquadric"
+    return table
+
+
+def test_calibration_uses_each_tools_best_ptool():
+    table = ptool_table(40)
+    table["cloud"] = np.repeat([f"tool{i}" for i in range(8)], 5)
+    best = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8])
+    values = np.repeat(best, 5) - np.tile(np.linspace(0, 0.05, 5)[::-1], 8) + 0.05
+    sim = pd.DataFrame({"value": values}, index=table.index)
+    sim.iloc[3, 0] = np.nan                                   # a failed p-tool: value 0
+    labels = pd.DataFrame({"tool": [f"tool{i}" for i in range(8)],
+                           "rating": [1, 1, 2, 2, 3, 3, 4, 4]})
+    cal, truth = calibrate(table, sim, labels, steps=50)
+    assert cal.metric1 == pytest.approx(1.0)
+    np.testing.assert_allclose(cal.best_values, best + 0.05)
+    assert truth.tolist() == [1, 1, 2, 2, 3, 3, 4, 4]
+    assert 0.25 < cal.thresholds[0] < 0.35 and 0.65 < cal.thresholds[2] < 0.75
+
+
+def test_failed_ptools_train_as_zero():
+    assert training_values(pd.DataFrame({"value": [0.5, np.nan]})).tolist() == [0.5, 0.0]
+
+
+def test_finished_runs_are_reused_not_rerun(tmp_path):
+    table = ptool_table(6)
+    done = pd.DataFrame({"value": np.arange(6.0), "n_failed": 0, "key": ptool_keys(table)})
+    again = simulate_reusing(table.iloc[::-1], "hammering_nail", [done], tmp_path / "none")
+    assert again.value.tolist() == [5.0, 4.0, 3.0, 2.0, 1.0, 0.0]
+    assert not (tmp_path / "none").exists()                   # nothing was simulated
+
+
+def test_new_ptools_are_simulated_beside_reused_ones(tmp_path):
+    table = ptool_table(3)
+    done = pd.DataFrame({"value": [7.0], "n_failed": [0], "key": ptool_keys(table.iloc[:1])})
+    result = simulate_reusing(table, "hammering_nail", [done], tmp_path / "sim", trials=1,
+                              scheduler="sync", progress=False, on_invalid="fail")
+    assert result.value.iloc[0] == 7.0
+    assert result.key.tolist() == ptool_keys(table).tolist()
+    assert (tmp_path / "sim").is_dir()
+
+
+def test_balanced_set_and_model():
+    first, pool = ptool_table(40, 1), ptool_table(400, 2)
+    y = first["grasp_a3_m"].to_numpy() * 10
+    first_sim = pd.DataFrame({"value": y}, index=first.index)
+    gp = TaskFunction(optimize=False, length_scale=2.0).fit(first[list(VECTOR_NAMES)].to_numpy(), y)
+    thresholds = tuple(np.quantile(y, [0.25, 0.5, 0.75]))
+    chosen, ratings = balanced_set(first, first_sim, pool, gp, thresholds, 80, 0.05, seed=0)
+    assert len(chosen) <= 80 and is_balanced(ratings)
+    model = task_model("hammering_nail", gp, thresholds, first, first_sim)
+    np.testing.assert_allclose(model.ideal_vector, first.iloc[int(np.argmax(y))][list(VECTOR_NAMES)].to_numpy(dtype=float))
