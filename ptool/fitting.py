@@ -7,9 +7,12 @@ fitting"), with these choices of ours:
   axes frame (PCA; x = least spread, z = most spread), initial half-extents from the
   principal bounding box.
 - Each kind is fitted from several starts: a superquadric with z on each principal axis (3
-  starts), a superparaboloid with z on each principal axis pointing either way (6 starts).
-  Every start is first fitted to a `COARSE_POINTS` subset, the best start of each kind (by
-  fit error) is refined on all points, and the kind with the lowest fit error wins.
+  starts, each fitted to all points), a superparaboloid with z on each principal axis
+  pointing either way (6 starts, first fitted to a `COARSE_POINTS` subset; the best by mean
+  first-order distance and the best by fit error on that subset are refitted to all points).
+  The fit error alone hardly separates good fits (it is dominated by the points' spacing), so
+  among the fits whose error is within `SELECT_TOLERANCE` of the lowest, the one closest to
+  the points (mean first-order distance) wins.
 - One model per kind, fitted by `scipy.optimize.least_squares` (trust-region-reflective,
   bounds) with an analytic Jacobian. Superquadric parameters: scale (3), shape (2), taper (2;
   tapering 0 is the plain model), centre (3) and three rotation angles about the start frame.
@@ -42,9 +45,11 @@ from .superquadric import KINDS, Superquadric, sample_superquadric, untaper
 
 MAX_POINTS = 1000
 COARSE_POINTS = 200
+MAX_DIRECT_STARTS = 3
 MIN_POINTS = 10
 MIN_HALF_THICKNESS_M = 5e-4
 MAX_FIT_DISTANCE_M = 0.1
+SELECT_TOLERANCE = 1.1
 ERROR_BIN_M = 1e-3
 ERROR_BIN_WEIGHT = 1.5
 MIN_SCALE_M = 1e-4
@@ -413,20 +418,23 @@ def fit_superquadric(points: np.ndarray, kinds: tuple[str, ...] = KINDS, seed: i
         points = points[rng.choice(len(points), max_points, replace=False)]
     points = thickened(points)
     coarse = points[rng.permutation(len(points))[:COARSE_POINTS]]
-    best = FitResult(None, float("inf"), "no kind could be fitted")
+    fits = []
     # Multithreaded BLAS on these small matrices only contends for cores: one thread is faster.
     with threadpool_limits(1, user_api="blas"), np.errstate(all="ignore"):
         for kind in kinds:
-            trials = [fit_model(coarse, start, COARSE_MAX_NFEV)
-                      for start in initial_guesses(points, kind)]
-            distance = [surface_distance(t, coarse).mean() for t in trials]
-            coarse_error = [fit_error(t, coarse, seed) for t in trials]
-            for i in sorted({int(np.argmin(distance)), int(np.argmin(coarse_error))}):
-                sq = fit_model(points, trials[i], FINE_MAX_NFEV)
-                error = fit_error(sq, points, seed)
-                if error < best.error or best.sq is None:
-                    best = FitResult(sq, error)
-    if not np.isfinite(best.error):
-        return FitResult(best.sq, best.error, "fit error is infinite: some point is more than "
+            starts = initial_guesses(points, kind)
+            if len(starts) > MAX_DIRECT_STARTS:
+                starts = [fit_model(coarse, start, COARSE_MAX_NFEV) for start in starts]
+                distance = [surface_distance(t, coarse).mean() for t in starts]
+                coarse_error = [fit_error(t, coarse, seed) for t in starts]
+                starts = [starts[i] for i in sorted({int(np.argmin(distance)),
+                                                     int(np.argmin(coarse_error))})]
+            for start in starts:
+                sq = fit_model(points, start, FINE_MAX_NFEV)
+                fits.append((sq, fit_error(sq, points, seed), surface_distance(sq, points).mean()))
+    lowest = min(error for _, error, _ in fits)
+    if not np.isfinite(lowest):
+        return FitResult(fits[0][0], lowest, "fit error is infinite: some point is more than "
                          f"{MAX_FIT_DISTANCE_M} m from the fitted surface or vice versa")
-    return best
+    sq, error, _ = min((f for f in fits if f[1] <= SELECT_TOLERANCE * lowest), key=lambda f: f[2])
+    return FitResult(sq, error)
