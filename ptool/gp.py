@@ -54,6 +54,7 @@ __all__ = ["TaskFunction"]
 _FORMAT = "ptool.TaskFunction"
 _FORMAT_VERSION = 1
 _LOG_2PI = math.log(2.0 * math.pi)
+_LBFGS_MEMORY = 30  # L-BFGS-B corrections kept: > n_params halves the steps vs the default 10
 _BLOCK_ROWS = 512  # row block for element-wise passes (bounds temporaries to 512 x n)
 
 
@@ -101,16 +102,14 @@ def _unpack(theta, d):
 def _kernel_into(out, Z, sf2):
     """out <- sf2 * exp(-0.5 * ||z_i - z_j||^2) for the rows of Z (already divided by l)."""
     n = Z.shape[0]
-    sq = np.einsum("ij,ij->i", Z, Z)
+    log_sf2 = math.log(sf2)
+    half_sq = 0.5 * np.einsum("ij,ij->i", Z, Z)
     np.dot(Z, Z.T, out=out)  # z_i . z_j
-    out *= 2.0
-    out -= sq[:, None]
-    out -= sq[None, :]  # -||z_i - z_j||^2
-    np.minimum(out, 0.0, out=out)  # rounding can make it slightly positive
-    out.flat[:: n + 1] = 0.0
-    out *= 0.5
+    out -= (half_sq - log_sf2)[:, None]
+    out -= half_sq[None, :]  # log sf2 - 0.5 ||z_i - z_j||^2
+    np.minimum(out, log_sf2, out=out)  # rounding can push it slightly above
+    out.flat[:: n + 1] = log_sf2
     np.exp(out, out=out)
-    out *= sf2
     return out
 
 
@@ -151,12 +150,13 @@ class _Workspace:
         if info != 0:
             return -np.inf, np.zeros(d + 2)
         tr_Kinv = float(np.trace(Kinv))
-        # M = (alpha alpha^T - K^-1) * Kf, in place in K's buffer (valid in its C lower triangle).
+        # M = (alpha alpha^T - K^-1) * Kf, in place in K's buffer; only the C lower triangle
+        # (where dpotri left K^-1) is computed, by blocks of rows up to the diagonal.
         for i0 in range(0, n, _BLOCK_ROWS):
             i1 = min(n, i0 + _BLOCK_ROWS)
-            blk = K[i0:i1]
-            np.subtract(np.multiply.outer(alpha[i0:i1], alpha), blk, out=blk)
-            blk *= Kf[i0:i1]
+            blk = K[i0:i1, :i1]
+            np.subtract(np.multiply.outer(alpha[i0:i1], alpha[:i1]), blk, out=blk)
+            blk *= Kf[i0:i1, :i1]
         B = self.B
         B[:, :d] = Z
         B[:, d] = 1.0
@@ -391,7 +391,7 @@ class TaskFunction:
             return -lml, -grad
 
         return minimize(fun, start, jac=True, method="L-BFGS-B", bounds=bounds,
-                        options={"maxiter": int(self.max_iter)})
+                        options={"maxiter": int(self.max_iter), "maxcor": _LBFGS_MEMORY})
 
     def _set_training(self, Xs, ys, theta):
         self.X_train_ = np.ascontiguousarray(Xs)
