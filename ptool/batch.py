@@ -24,6 +24,7 @@ import os
 import resource
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -261,9 +262,11 @@ def _run_on_dask(todo, rows_of, task, trials, seed, on_invalid, scheduler, worke
 
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
-        client = Client(cluster)
+        with warnings.catch_warnings():  # e.g. "port in use": nothing for a report to show
+            warnings.simplefilter("ignore")
+            cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                                   dashboard_address=":0", silence_logs=logging.ERROR)
+            client = Client(cluster)
     else:
         client = Client(scheduler)
     try:

@@ -116,7 +116,6 @@ def pancake_score(points: np.ndarray, center_z: float, expected_z: float) -> flo
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
     rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK)
-    pts = geom.vertices @ rot.T
     act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
     pan_xy = np.array([0.0, 0.0]) + rng.uniform(-1, 1, 2) * 0.003 * jitter
     r_out = RING_RADII[-1] + SPHERE_R
@@ -138,7 +137,6 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     scene = {"rig": rig, "targets": [pancake, wall]}
     if visual:
         return np.nan, "", scene
-    del pts
     # let the pancake settle
     for _ in range(6):
         c.stepSimulation()
