@@ -155,7 +155,8 @@ def _digest(table: pd.DataFrame, task, trials, seed, chunk_size) -> str:
 # --------------------------------------------------------------------------- driver
 def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
                   chunk_size: int = 50, scheduler=None, workers: int = 2, progress: bool = True,
-                  seed: int = 0, on_invalid: str = "raise") -> pd.DataFrame:
+                  seed: int = 0, on_invalid: str = "raise",
+                  on_mismatch: str = "raise") -> pd.DataFrame:
     """Simulate every p-tool ``trials`` times in ``task`` on Dask; resumable.
 
     Parameters
@@ -174,6 +175,9 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     seed : base seed.
     on_invalid : "raise" refuses a batch holding a malformed or out-of-range p-tool
         (PtoolError, before anything runs); "fail" records such p-tools as failed.
+    on_mismatch : what to do when ``out_dir`` holds chunks of a different run (other p-tools,
+        task, trials, seed or chunk size): "raise" (PtoolError) or "restart" (delete those
+        chunks and start afresh; for pipeline stages whose inputs changed).
 
     Returns
     -------
@@ -204,13 +208,17 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     digest = _digest(table, task, trials, seed, chunk_size)
     manifest = {"task": task, "trials": int(trials), "seed": int(seed),
                 "chunk_size": chunk_size, "n_ptools": len(table), "digest": digest}
+    if on_mismatch not in ("raise", "restart"):
+        raise PtoolError("on_mismatch must be 'raise' or 'restart'")
     mpath = out / "manifest.json"
-    if mpath.exists():
-        old = json.loads(mpath.read_text())
-        if old.get("digest") != digest:
+    if mpath.exists() and json.loads(mpath.read_text()).get("digest") != digest:
+        if on_mismatch == "raise":
             raise PtoolError(f"{out} holds chunks of a different run (other p-tools, task, trials, "
                              "seed or chunk size); use another out_dir or delete that folder")
-    else:
+        for old in out.glob("chunk_*.parquet"):
+            old.unlink()
+        mpath.unlink()
+    if not mpath.exists():
         tmp = mpath.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
         os.replace(tmp, mpath)

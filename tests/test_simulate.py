@@ -131,3 +131,6 @@ def test_batch_matches_simulate_and_keeps_labels(tmp_path):
     np.testing.assert_allclose([df.loc["hammer", "value_0"], df.loc["hammer", "value_1"]], r.values)
     with pytest.raises(PtoolError, match="different run"):
         simulate_many(table, "hammering_nail", trials=3, out_dir=tmp_path, scheduler="sync")
+    again = simulate_many(table.iloc[:1], "hammering_nail", trials=1, out_dir=tmp_path,
+                          scheduler="sync", progress=False, on_mismatch="restart")
+    assert list(again.index) == ["hammer"] and "value_1" not in again.columns
