@@ -11,17 +11,26 @@ RATINGS = (1, 2, 3, 4)
 def balanced_quota(available: np.ndarray, target: int, tolerance: float = 0.05) -> np.ndarray:
     """How many p-tools to take per rating: (4,) ints.
 
-    ``available`` (4,) counts candidates per rating. Each rating gets ``target / 4`` when every
-    rating has that many; otherwise every rating is capped at ``(1 + tolerance)`` times the
-    scarcest one, and the total falls short of ``target`` (more candidates are needed).
+    ``available`` (4,) counts candidates per rating. Ratings with no candidate at all are left
+    out (nothing can balance them). Each other rating gets an equal share of ``target`` when it
+    has that many; otherwise every rating is capped at ``(1 + tolerance)`` times the scarcest
+    one, and the total falls short of ``target`` (more candidates are needed).
     """
     available = np.asarray(available, dtype=np.int64)
-    share = np.full(len(available), target // len(available))
-    share[: target % len(available)] += 1
-    if (available >= share).all():
-        return share
-    cap = int(np.floor(available.min() * (1 + tolerance)))
-    return np.minimum(available, np.minimum(share, max(cap, available.min())))
+    present = available > 0
+    quota = np.zeros(len(available), dtype=np.int64)
+    if not present.any():
+        return quota
+    k = int(present.sum())
+    share = np.full(k, target // k)
+    share[: target % k] += 1
+    have = available[present]
+    if (have >= share).all():
+        quota[present] = share
+        return quota
+    cap = max(int(np.floor(have.min() * (1 + tolerance))), int(have.min()))
+    quota[present] = np.minimum(have, np.minimum(share, cap))
+    return quota
 
 
 def balanced_selection(ratings: np.ndarray, target: int, tolerance: float = 0.05,

@@ -22,3 +22,8 @@ def test_selection_is_balanced_seeded_and_within_candidates():
     assert is_balanced(ratings[chosen])
     assert not is_balanced(ratings)
     assert (chosen == balanced_selection(ratings, 800, seed=1)).all()
+
+
+def test_ratings_without_candidates_are_left_out():
+    assert balanced_quota(np.array([0, 300, 40, 500]), 300).tolist() == [0, 42, 40, 42]
+    assert balanced_quota(np.array([0, 0, 0, 0]), 300).tolist() == [0, 0, 0, 0]
