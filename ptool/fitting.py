@@ -22,7 +22,9 @@ fitting"), with these choices of ours:
 - Residuals: Solina's ``r = sqrt(a1 a2 a3) (F^e1 - 1)`` for a superquadric, ``r = a3 F`` (the
   vertical distance to the bowl) for a superparaboloid, each divided by its gradient norm
   with respect to the point (the first-order distance in metres): raw residuals are biased
-  towards flatter shapes when the points are noisy.
+  towards flatter shapes when the points are noisy. First-order distances in turn underrate
+  how far a point lies beyond the outline of a thin part (a blade shrinks), so a
+  superquadric's raw residuals, weighted by `RADIAL_WEIGHT`, are minimised alongside.
 - A segment thinner than 1 mm (a blade modelled as one sheet, even of exactly zero
   thickness) is thickened to a slab of half-thickness `MIN_HALF_THICKNESS_M` (`thickened`)
   rather than rejected. Fewer than
@@ -50,6 +52,7 @@ MIN_POINTS = 10
 MIN_HALF_THICKNESS_M = 5e-4
 MAX_FIT_DISTANCE_M = 0.1
 SELECT_TOLERANCE = 1.1
+RADIAL_WEIGHT = 0.3
 ERROR_BIN_M = 1e-3
 ERROR_BIN_WEIGHT = 1.5
 MIN_SCALE_M = 1e-4
@@ -243,19 +246,25 @@ def _model(theta: np.ndarray, points: np.ndarray, frame: np.ndarray,
     return residual, jac
 
 
-def _distances(theta: np.ndarray, points: np.ndarray, frame: np.ndarray,
-               kind: str) -> tuple[np.ndarray, np.ndarray]:
-    """Signed first-order distances r / |grad_x r| (n,) and their approximate Jacobian.
+def _distances(theta: np.ndarray, points: np.ndarray, frame: np.ndarray, kind: str,
+               radial_scale: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Signed first-order distances r / |grad_x r| (n,), metres, and their approximate Jacobian.
 
     The gradient norm is floored at `GRADIENT_FLOOR_REL` times its mean so that points near
     a superquadric's centre cannot dominate; the Jacobian treats the gradient norm as constant
     (iteratively reweighted least squares), which removes the bias of raw residuals towards
-    flat surfaces under noise.
+    flat surfaces under noise. With ``radial_scale`` > 0 the raw residuals times
+    ``radial_scale`` follow as n more rows (2n in all): they track the distance along the ray
+    from the centre, which first-order distances underrate across thin parts.
     """
     residual, jac = _model(theta, points, frame, kind)
     gradient = np.linalg.norm(jac[:, -6:-3], axis=1)
     gradient = np.maximum(gradient, GRADIENT_FLOOR_REL * gradient.mean() + _TINY)
-    return residual / gradient, jac / gradient[:, None]
+    distance, distance_jac = residual / gradient, jac / gradient[:, None]
+    if radial_scale > 0:
+        distance = np.concatenate([distance, radial_scale * residual])
+        distance_jac = np.vstack([distance_jac, radial_scale * jac])
+    return distance, distance_jac
 
 
 def surface_distance(sq: Superquadric, points: np.ndarray) -> np.ndarray:
@@ -305,8 +314,11 @@ def _solve(points: np.ndarray, start: Superquadric, max_nfev: int,
     theta0 = np.clip(theta0, lower + 1e-9 * (upper - lower), upper - 1e-9 * (upper - lower))
     cache = {}
 
+    # Raw residuals are in m^1.5 (Solina's sqrt(a1 a2 a3) factor): divide by sqrt(mean a).
+    radial_scale = RADIAL_WEIGHT / np.sqrt(start.scale.mean()) if start.kind == "superquadric" else 0.0
+
     def fun(theta):
-        distance, jac = _distances(theta, points, start.rotation, start.kind)
+        distance, jac = _distances(theta, points, start.rotation, start.kind, radial_scale)
         cache["theta"], cache["jac"] = theta.copy(), jac
         return distance
 

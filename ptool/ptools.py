@@ -188,3 +188,19 @@ def render_ptool(p: PTool, n: int = 1000) -> RenderedPTool:
                          faces=np.vstack([meshes[0][1], meshes[1][1] + offset]),
                          part=np.repeat([0, 1], [offset, len(meshes[1][0])]).astype(np.int64),
                          kinds=(p.grasp.kind, p.action.kind))
+
+
+def load_authors_ptools(path) -> "pd.DataFrame":
+    """The authors' extracted p-tools (``extracted_ptools_*.mat``) as a table of 21 numbers.
+
+    Their 25-number rows (bending after each part's taper) lose columns
+    `AUTHORS_BENDING_COLUMNS`; columns are named `VECTOR_NAMES`, one row per p-tool.
+    """
+    import pandas as pd
+    import scipy.io as sio
+
+    try:
+        rows = sio.loadmat(path, variable_names=["all_ptools"])["all_ptools"]
+    except (OSError, ValueError, KeyError) as exc:
+        raise PtoolError(f"{path}: cannot read the authors' p-tools ({exc})") from exc
+    return pd.DataFrame(np.delete(rows, AUTHORS_BENDING_COLUMNS, axis=1), columns=VECTOR_NAMES)
