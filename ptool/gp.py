@@ -222,7 +222,10 @@ class TaskFunction:
     random_state : int, numpy.random.Generator or None
         Seed of the restart starts.
     n_threads : int or None
-        BLAS threads during fit and predict (None leaves the BLAS default).
+        BLAS threads during fit and predict (None leaves the BLAS default, one per core). On a
+        machine whose cores are already busy (parallel simulations, other fits) use 1:
+        OpenBLAS threads that must share cores with other work wait on each other, and a fit was
+        measured 50-100x slower that way (n = 500 on 2 cores at load 7).
 
     Attributes
     ----------
@@ -237,7 +240,10 @@ class TaskFunction:
     n_iter_, n_fev_ : int
         Optimiser iterations and function evaluations of the best run.
     optimizer_runs_ : list of dict
-        One entry per run: start, final log marginal likelihood, iterations, evaluations, message.
+        One entry per run: start, warm start (if any), final theta and log marginal likelihood,
+        iterations, evaluations and L-BFGS-B's message. "ABNORMAL" (line search failed) is
+        usual at the end of a large fit: the likelihood of thousands of points is only accurate
+        to about 1e-6, so the last steps cannot be told apart; the point reached is kept.
     X_train_, y_train_ : ndarray
         Standardised training inputs and targets.
     x_mean_, x_scale_, y_mean_, y_scale_
