@@ -14,7 +14,11 @@ Reported per task: runs per second (wall clock, 2 workers), the projected time o
 authors' runs exist (all but hammering) - the Spearman correlation of our value with theirs over
 p-tools valid in both, and the agreement of the failure flags (a p-tool failed when all of its
 runs failed; the authors' raw outputs mark a failed run with a negative number).  The machine's
-load average is recorded beside the timings.  Writes reports/bench/simulate.json.
+load average is recorded beside the timings.  For the tasks with ToolWeb hand labels
+(hammering, lifting, scooping), all 1564 training p-tools are also simulated once each and the
+Spearman correlation of each labelled tool's best p-tool value with its label is reported, for
+our values and for the authors' (``--no-labels`` skips this).  Writes
+reports/bench/simulate.json.
 """
 from __future__ import annotations
 
@@ -76,12 +80,61 @@ def authors_ptools() -> np.ndarray:
     return np.delete(m["X"], DROP, axis=1)
 
 
+def cloud_of_rows() -> np.ndarray:
+    """Name of the ToolWeb cloud each of the authors' 1564 training p-tools comes from."""
+    m = scipy.io.loadmat(str(TOOLWEB / "extracted_ptools_22-Nov-2017.mat"))
+    A = m["all_ptools"]
+    cloud = np.array([""] * len(A), dtype=object)
+    for j in range(m["ptools"].shape[1]):
+        name = str(m["pcl_filenames"][j, 0][0]).replace(".ply", "")
+        P = np.asarray(m["ptools"][0, j])
+        if P.ndim != 2 or P.shape[1] != A.shape[1]:
+            continue
+        for r in P:
+            for h in np.flatnonzero(np.all(np.isclose(A, r, atol=1e-9), axis=1)):
+                if cloud[h] == "":
+                    cloud[h] = name
+    return cloud
+
+
+def label_agreement(task: str, workers: int, seed: int) -> dict | None:
+    """Spearman, over ToolWeb tools with a hand label, of the label against the tool's best
+    p-tool value: ours (every training p-tool, 1 trial) and the authors' (their Y)."""
+    gt = TOOLWEB / f"groundtruth_{task}.csv"
+    if not gt.exists():
+        return None
+    from ptool.batch import simulate_many
+
+    labels = pd.read_csv(gt, header=None)
+    rating = dict(zip(labels[0].str.replace(".ply", "", regex=False), labels[2]))
+    X = authors_ptools()
+    cloud = cloud_of_rows()
+    table = pd.DataFrame(X, columns=[f"v{i}" for i in range(21)])
+    table["grasp_kind"] = "superquadric"
+    table["action_kind"] = "superquadric"
+    with tempfile.TemporaryDirectory() as tmp:
+        df = simulate_many(table, task, trials=1, out_dir=tmp, chunk_size=50, workers=workers,
+                           seed=seed, on_invalid="fail")
+    best = pd.Series(df["value"].to_numpy()).groupby(cloud).max()
+    tools = [c for c in best.index if c in rating]
+    g = np.array([rating[c] for c in tools])
+    out = {"n_tools": len(tools), "n_ptools": int(len(df)), "trials": 1,
+           "spearman_ours_vs_label": round(float(spearmanr(best[tools].fillna(-1), g).correlation), 3)}
+    ref = authors(task)
+    if ref is not None:
+        theirs = pd.Series(ref[1]).groupby(cloud).max()
+        out["spearman_authors_vs_label"] = round(float(spearmanr(theirs[tools], g).correlation), 3)
+    return out
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=int(os.environ.get("PTOOL_BENCH_SIM_N", 200)))
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=str(ROOT / "reports" / "bench" / "simulate.json"))
+    ap.add_argument("--no-labels", action="store_true",
+                    help="skip the agreement with ToolWeb's hand labels (all 1564 p-tools)")
     args = ap.parse_args(argv if argv is not None else [])
     from ptool.batch import simulate_many
     from ptool.simulate import TASKS
@@ -140,6 +193,10 @@ def main(argv=None) -> dict:
             }
         else:
             entry["fidelity"] = "no authors' training runs for this task in the mirror"
+        if not args.no_labels:
+            lab = label_agreement(task, args.workers, args.seed)
+            if lab is not None:
+                entry["toolweb_label_agreement"] = lab
         report["tasks"][task] = entry
         print(task, json.dumps(entry), file=sys.stderr)
     report["projected_75000_runs_min_wall"] = round(total_s / 60, 1)

@@ -234,11 +234,14 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
         return [(labels[i], vec[i], gk[i], ak[i]) for i in range(len(table))[s]]
 
     todo = [k for k in range(n_chunks) if not paths[k].exists()]
-    from ptool.progress import progress as _bar
+    if progress:
+        from ptool.progress import progress as _bar
 
-    bar = _bar(total=len(table), desc=f"simulate {task}")
-    if not progress:
-        bar.disable = True
+        bar = _bar(total=len(table), desc=f"simulate {task}")
+    else:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(table), disable=True)
     bar.update(len(table) - sum(len(rows_of(k)) for k in todo))
     peak = float("nan")
     cpu = 0.0

@@ -134,3 +134,11 @@ def test_batch_matches_simulate_and_keeps_labels(tmp_path):
     again = simulate_many(table.iloc[:1], "hammering_nail", trials=1, out_dir=tmp_path,
                           scheduler="sync", progress=False, on_mismatch="restart")
     assert list(again.index) == ["hammer"] and "value_1" not in again.columns
+
+
+def test_ptool_object_same_as_its_vector():
+    from ptool.ptools import PTool
+
+    obj = PTool.from_vector(HAMMER)
+    np.testing.assert_allclose(simulate(obj, "hammering_nail", trials=1).values,
+                               simulate(HAMMER, "hammering_nail", trials=1).values)

@@ -101,4 +101,4 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
         return np.nan, "timeout", scene
     check_finite(c.getLinkState(rig.body, rig.tool_links[0])[0])
     depth = -float(c.getJointState(nail, 0)[0])
-    return max(depth, 0.0), "", scene
+    return float(np.clip(depth, 0.0, NAIL_TRAVEL_M)), "", scene  # the limit is soft

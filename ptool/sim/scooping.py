@@ -6,20 +6,21 @@ the action part once lifted.
 
 PyBullet translation and departures:
 
-- 60 grains (5 x 6 x 2), radius 7.25 mm (we read the authors' 14.5 mm as a diameter: 14.5 mm
-  radius grains hardly fit a spoon), 1 g each (0.1 g against a tool of up to 1 kg makes the
-  contact solver jitter), friction 0.5.  The count is the authors' count; the best possible score
-  is 60 instead of 175.
+- 70 grains (5 x 7 x 2 instead of the authors' 5 x 7 x 5), radius 14.5 mm, 1 g each (0.1 g
+  against a tool of up to 1 kg makes the contact solver jitter), friction 0.5, in a box that
+  just holds the authors' 5 x 7 footprint (inside 15.5 x 21.3 cm, 8 cm walls).  The count is the
+  authors' count; the best possible score is 70 instead of 175.
 - The "scoop" is done the cheap way: the tool's action part starts at the bottom of the box
   (its lowest point 2 mm above the floor, placed by the scooping task frame: grasp -> action
   along +x, action axis up, so a bowl opens upwards), the grains are dropped onto it from just
   above and settle for 0.25 s, then the tool lifts 0.12 m at 0.4 m/s and holds for 0.15 s.  The
-  box (inside at least 10 x 12 cm, larger for a large action part) has 8 cm walls.  The grasp part
-  does not collide with the box (the hand holds the tool over its back wall).
+  grasp part does not collide with the box (the hand holds the tool over its back wall).  An
+  action part too large for the box fails at once ("no contact: ... does not fit"), as a
+  frying pan cannot scoop grains out of a small box.
 - Bowls (superparaboloids) are thin shells of convex patches (tool_body.py), so grains can lie
   in them.
-- Time step 1/120 s, 10 solver iterations.  Failure: no grain ever touched the tool ("no
-  contact").
+- Time step 1/120 s, 10 solver iterations.  Failure: no grain ever touched the tool, or the
+  action part does not fit in the box ("no contact").
 """
 from __future__ import annotations
 
@@ -33,9 +34,10 @@ from .world import TABLE_TOP_Z, build_rig, check_finite, static_box
 TASK = "scooping_grains"
 DT_S = 1 / 120
 SOLVER_ITERATIONS = 10
-GRAIN_R = 0.00725
+GRAIN_R = 0.0145
 GRAIN_MASS_KG = 0.001
-GRAINS = (5, 6, 2)
+GRAINS = (5, 7, 2)
+BOX_INNER_HALF = (0.5 * 5 * 2 * GRAIN_R + 0.005, 0.5 * 7 * 2 * GRAIN_R + 0.005)
 SETTLE_S = 0.25
 LIFT_M, LIFT_SPEED, HOLD_S = 0.12, 0.4, 0.15
 ABOVE_M = 0.015
@@ -49,8 +51,9 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     mid = 0.5 * (act.max(axis=0) + act.min(axis=0))
     offset = np.array([-mid[0], -mid[1], floor_z + 0.002 - act[:, 2].min()])
     offset[:2] += rng.uniform(-1, 1, 2) * 0.003 * jitter
-    ext = np.ptp(act[:, :2], axis=0)
-    inner = np.maximum([0.10, 0.12], ext + 0.02) / 2
+    inner = np.array(BOX_INNER_HALF)
+    if np.any(np.ptp(act[:, :2], axis=0) / 2 > inner - 0.002) and not visual:
+        return np.nan, "no contact: the action part does not fit in the box", {}
     t = 0.01
     box = [static_box(c, (inner[0] + 2 * t, inner[1] + 2 * t, t), (0, 0, floor_z - t))]
     for sx in (-1, 1):
@@ -67,7 +70,7 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     # grains on a lattice just above the action part
     top = float(offset[2] + act[:, 2].max())
     nx, ny, nz = GRAINS
-    pitch = 2 * GRAIN_R + 0.002
+    pitch = 2 * GRAIN_R + 0.0005
     gx = (np.arange(nx) - (nx - 1) / 2) * pitch
     gy = (np.arange(ny) - (ny - 1) / 2) * pitch
     col = c.createCollisionShape(p.GEOM_SPHERE, radius=GRAIN_R)
