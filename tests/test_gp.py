@@ -14,6 +14,7 @@ from ptool.errors import PtoolError
 from ptool.gp import TaskFunction
 
 D = 21
+# one BLAS thread: the tests stay quick when the machine is busy (see TaskFunction n_threads)
 
 
 def _data(n, d=D, seed=0):
@@ -37,7 +38,7 @@ def test_predictions_match_sklearn_at_same_hyperparameters():
     X, y = _data(150)
     Xq, _ = _data(40, seed=1)
     rng = np.random.default_rng(3)
-    tf = TaskFunction(
+    tf = TaskFunction(n_threads=1,
         optimize=False, signal_variance=1.7, noise_variance=0.03,
         length_scale=rng.uniform(1.0, 8.0, D),
     ).fit(X, y)
@@ -52,7 +53,7 @@ def test_predictions_match_sklearn_at_same_hyperparameters():
 
 def test_lml_and_gradient_match_sklearn_on_standardised_data():
     X, y = _data(120)
-    tf = TaskFunction(optimize=False).fit(X, y)
+    tf = TaskFunction(n_threads=1, optimize=False).fit(X, y)
     kernel = ConstantKernel() * RBF(np.ones(D)) + WhiteKernel()
     ref = GaussianProcessRegressor(kernel, alpha=0.0, optimizer=None).fit(tf.X_train_, tf.y_train_)
     rng = np.random.default_rng(0)
@@ -66,7 +67,7 @@ def test_lml_and_gradient_match_sklearn_on_standardised_data():
 
 def test_gradient_matches_finite_differences():
     X, y = _data(100, d=6, seed=2)
-    tf = TaskFunction(optimize=False).fit(X, y)
+    tf = TaskFunction(n_threads=1, optimize=False).fit(X, y)
     theta = np.log(np.r_[2.0, [0.7, 1.5, 3.0, 10.0, 0.4, 5.0], 0.02])
     _, grad = tf.log_marginal_likelihood(theta, eval_gradient=True)
     h = 1e-5
@@ -82,7 +83,7 @@ def test_gradient_matches_finite_differences():
 
 def test_optimiser_reaches_at_least_sklearns_log_marginal_likelihood():
     X, y = _data(80, d=4, seed=4)
-    tf = TaskFunction(n_restarts=2, random_state=0).fit(X, y)
+    tf = TaskFunction(n_threads=1, n_restarts=2, random_state=0).fit(X, y)
     b = np.exp(tf._bounds(4))
     kernel = (
         ConstantKernel(1.0, tuple(b[0])) * RBF(np.full(4, 2.0), tuple(b[1])) + WhiteKernel(0.1, tuple(b[-1]))
@@ -94,7 +95,7 @@ def test_optimiser_reaches_at_least_sklearns_log_marginal_likelihood():
                                        random_state=0).fit(Xs, y)
     assert tf.log_marginal_likelihood_value_ >= ref.log_marginal_likelihood_value_ - 1e-6
     # and optimising did something: better than the starting point
-    start = TaskFunction(optimize=False).fit(X, y)
+    start = TaskFunction(n_threads=1, optimize=False).fit(X, y)
     assert tf.log_marginal_likelihood_value_ > start.log_marginal_likelihood_value_ + 1.0
     assert tf.n_iter_ > 0 and tf.n_fev_ >= tf.n_iter_
     assert len(tf.optimizer_runs_) == 3
@@ -102,14 +103,14 @@ def test_optimiser_reaches_at_least_sklearns_log_marginal_likelihood():
 
 def test_warm_start_then_full_data_optimum():
     X, y = _data(150, d=5, seed=5)
-    tf = TaskFunction(warm_start_size=60, random_state=0).fit(X, y)
+    tf = TaskFunction(n_threads=1, warm_start_size=60, random_state=0).fit(X, y)
     run = tf.optimizer_runs_[0]
     assert run["warm_start"]["n_samples"] == 60
     # the final value is the full-data likelihood, higher than at the subset's optimum
     warm_theta = np.array(run["warm_start"]["theta"])
     assert tf.log_marginal_likelihood_value_ > tf.log_marginal_likelihood(warm_theta)
     assert_allclose(tf.log_marginal_likelihood(), tf.log_marginal_likelihood_value_, rtol=1e-12)
-    cold = TaskFunction(warm_start_size=None, random_state=0).fit(X, y)
+    cold = TaskFunction(n_threads=1, warm_start_size=None, random_state=0).fit(X, y)
     assert "warm_start" not in cold.optimizer_runs_[0]
     assert tf.log_marginal_likelihood_value_ >= cold.log_marginal_likelihood_value_ - 0.5
 
@@ -117,9 +118,9 @@ def test_warm_start_then_full_data_optimum():
 def test_invariant_to_input_units():
     X, y = _data(60, d=5, seed=6)
     Xq, _ = _data(10, d=5, seed=7)
-    a = TaskFunction(random_state=0).fit(X, y)
+    a = TaskFunction(n_threads=1, random_state=0).fit(X, y)
     s = np.array([1000.0, 0.001, 1.0, 7.0, 2.0])
-    b = TaskFunction(random_state=0).fit(X * s, y)
+    b = TaskFunction(n_threads=1, random_state=0).fit(X * s, y)
     assert_allclose(a.predict(Xq), b.predict(Xq * s), rtol=1e-6, atol=1e-6)
     assert_allclose(b.length_scale_, a.length_scale_ * s, rtol=1e-6)
 
@@ -127,7 +128,7 @@ def test_invariant_to_input_units():
 def test_save_load_round_trip(tmp_path):
     X, y = _data(90, d=7, seed=8)
     Xq, _ = _data(25, d=7, seed=9)
-    tf = TaskFunction(random_state=0, max_iter=30).fit(X, y)
+    tf = TaskFunction(n_threads=1, random_state=0, max_iter=30).fit(X, y)
     path = tf.save(tmp_path / "hammering.npz")
     back = TaskFunction.load(path)
     m1, s1 = tf.predict(Xq, return_std=True)
@@ -146,7 +147,7 @@ def _arrays(path):
 
 def test_load_refuses_bad_files(tmp_path):
     X, y = _data(30, d=3, seed=10)
-    good = TaskFunction(optimize=False).fit(X, y).save(tmp_path / "good.npz")
+    good = TaskFunction(n_threads=1, optimize=False).fit(X, y).save(tmp_path / "good.npz")
     arrays = _arrays(good)
 
     wrong = dict(arrays, X_train=arrays["X_train"][:, :2])
@@ -181,11 +182,11 @@ def test_load_refuses_bad_files(tmp_path):
 def test_user_errors():
     X, y = _data(20, d=3)
     with pytest.raises(PtoolError, match="NaN"):
-        TaskFunction().fit(np.where(X > 3.5, np.nan, X), y)
+        TaskFunction(n_threads=1).fit(np.where(X > 3.5, np.nan, X), y)
     with pytest.raises(PtoolError, match="samples"):
-        TaskFunction().fit(X, y[:-1])
-    tf = TaskFunction(optimize=False).fit(X, y)
+        TaskFunction(n_threads=1).fit(X, y[:-1])
+    tf = TaskFunction(n_threads=1, optimize=False).fit(X, y)
     with pytest.raises(PtoolError, match="features"):
         tf.predict(X[:, :2])
     with pytest.raises(PtoolError, match="not fitted"):
-        TaskFunction().predict(X)
+        TaskFunction(n_threads=1).predict(X)
