@@ -6,8 +6,8 @@ Run from the repository root::
     python -m bench.bench_simulate --n 40       # quicker
 
 For every task, ``n`` of the authors' ToolWeb training p-tools (seeded sample, the same p-tools
-in every task; the 25-column rows reduced to the paper's 21 numbers, every part read as a
-superquadric because the training files do not store part kinds) are simulated, 3 trials each,
+in every task; the 25-column rows reduced to the paper's 21 numbers, part kinds read from the
+authors' superparaboloid flag, see ``authors_ptools``) are simulated, 3 trials each,
 with ``ptool.batch.simulate_many`` on a local Dask cluster of 2 single-threaded workers.
 Reported per task: runs per second (wall clock, 2 workers), the projected time of the paper-scale
 75 000 runs (5000 p-tools x 3 trials x 5 tasks), the peak RSS of a worker, and - where the
@@ -75,9 +75,18 @@ def authors(task: str):
     return X, Y, failed
 
 
-def authors_ptools() -> np.ndarray:
+def authors_ptools() -> pd.DataFrame:
+    """The authors' 1564 training p-tools as a table (v0..v20, grasp_kind, action_kind).
+
+    Part kinds are not stored explicitly, but the second bending column of each part (25-column
+    layout, columns 8 and 17) is 0 or -1, and exactly when it is -1 the part has e2 = 1 and no
+    bending: we read -1 as the authors' superparaboloid flag."""
     m = scipy.io.loadmat(glob.glob(str(TOOLWEB / "cutting_lasagna_training_data_*.mat"))[0])
-    return np.delete(m["X"], DROP, axis=1)
+    X25 = m["X"]
+    table = pd.DataFrame(np.delete(X25, DROP, axis=1), columns=[f"v{i}" for i in range(21)])
+    table["grasp_kind"] = np.where(X25[:, 8] == -1, "superparaboloid", "superquadric")
+    table["action_kind"] = np.where(X25[:, 17] == -1, "superparaboloid", "superquadric")
+    return table
 
 
 def cloud_of_rows() -> np.ndarray:
@@ -107,11 +116,8 @@ def label_agreement(task: str, workers: int, seed: int) -> dict | None:
 
     labels = pd.read_csv(gt, header=None)
     rating = dict(zip(labels[0].str.replace(".ply", "", regex=False), labels[2]))
-    X = authors_ptools()
+    table = authors_ptools()
     cloud = cloud_of_rows()
-    table = pd.DataFrame(X, columns=[f"v{i}" for i in range(21)])
-    table["grasp_kind"] = "superquadric"
-    table["action_kind"] = "superquadric"
     with tempfile.TemporaryDirectory() as tmp:
         df = simulate_many(table, task, trials=1, out_dir=tmp, chunk_size=50, workers=workers,
                            seed=seed, on_invalid="fail")
@@ -139,13 +145,11 @@ def main(argv=None) -> dict:
     from ptool.batch import simulate_many
     from ptool.simulate import TASKS
 
-    X_all = authors_ptools()
+    all_ptools = authors_ptools()
     rng = np.random.default_rng(args.seed)
-    pick = np.sort(rng.choice(len(X_all), size=min(args.n, len(X_all)), replace=False))
-    table = pd.DataFrame(X_all[pick], columns=[f"v{i}" for i in range(21)],
-                         index=pd.Index(pick, name="ptool"))
-    table["grasp_kind"] = "superquadric"
-    table["action_kind"] = "superquadric"
+    pick = np.sort(rng.choice(len(all_ptools), size=min(args.n, len(all_ptools)), replace=False))
+    table = all_ptools.iloc[pick]
+    table.index.name = "ptool"
     report = {"n_ptools_per_task": int(len(pick)), "trials": 3, "workers": args.workers,
               "cpu_count": os.cpu_count(), "tasks": {}}
     total_s = 0.0
