@@ -32,7 +32,8 @@ from .fitting import MAX_POINTS, FitResult, fit_error, fit_superquadric, thicken
 from .ptools import MASS_BOUNDS_KG, VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER, PTool
 from .superquadric import Superquadric
 
-# Calibrated on ToolWeb: keeps 1515 p-tools from the 116 clouds (authors: 1564), median 12 a cloud.
+# Calibrated on ToolWeb to about the authors' count: 1589 p-tools from the 116 clouds (theirs:
+# 1564; reports/bench/fitting.json).
 REORIENT_TOLERANCE = 2.0
 # (name, Q): the alternative part has rotation R @ Q; Q's columns are its axes in the old frame.
 REORIENTATIONS = (

@@ -27,9 +27,8 @@ fitting"), with these choices of ours:
   superquadric's raw residuals, weighted by `RADIAL_WEIGHT`, are minimised alongside.
 - A segment thinner than 1 mm (a blade modelled as one sheet, even of exactly zero
   thickness) is thickened to a slab of half-thickness `MIN_HALF_THICKNESS_M` (`thickened`)
-  rather than rejected. Fewer than
-  `MIN_POINTS` points, non-finite coordinates, coincident or collinear points give a failed
-  `FitResult` with the reason.
+  rather than rejected. Fewer than `MIN_POINTS` points, non-finite coordinates, coincident or
+  collinear points give a failed `FitResult` with the reason.
 - Fit error (`fit_error`): the fitted surface is sampled with as many points as the segment;
   nearest-neighbour distances are taken both ways; each direction scores the mean of
   ``1.5 ** floor(d / 1 mm)`` (the 1 mm histogram weighted by 1.5^i, as fractions of points),
@@ -63,7 +62,6 @@ COARSE_MAX_NFEV = 40
 FINE_MAX_NFEV = 100
 GRADIENT_FLOOR_REL = 0.1
 RIM_PERCENTILE = 99.0
-EXTENT_PERCENTILE = 100.0
 EXTENT_MARGIN = 1.05
 _TINY = 1e-12
 _MIN_FACTOR = 0.05
@@ -306,7 +304,7 @@ def _canonical(sq: Superquadric) -> Superquadric:
 
 def _solve(points: np.ndarray, start: Superquadric, max_nfev: int,
            scale_cap: np.ndarray | None = None) -> Superquadric:
-    """Bounded least squares of first-order distances from ``start``; scale <= ``scale_cap``."""
+    """Bounded least squares from ``start`` (see `_distances`); scale <= ``scale_cap``."""
     theta0 = _pack(start)
     lower, upper = _bounds(start)
     if scale_cap is not None:
@@ -342,15 +340,14 @@ def fit_model(points: np.ndarray, start: Superquadric, max_nfev: int = FINE_MAX_
     The fitted part has the kind of ``start``; its scale stays within `SCALE_BOUNDS_REL` of the
     start's, its axes within `MAX_ANGLE_RAD` of the start's, shape in [0.1, 2], taper in
     [-1, 1] (0 for a superparaboloid). Distances cannot tell how far a flat face or a bowl
-    extends beyond its points, so a superquadric reaching more than `EXTENT_MARGIN` beyond
-    the points along an axis is refitted with that axis capped there, and a bowl's rim is put
+    extends beyond its points, so a superquadric reaching more than `EXTENT_MARGIN` times as
+    far as its points along an axis is refitted with that axis capped there, and a bowl's rim is put
     where its points end (`_rim_at_points`). Returns the fitted `Superquadric`, a1 <= a2.
     """
     sq = _solve(points, start, max_nfev)
     if sq.kind == "superparaboloid":
         return _canonical(_rim_at_points(sq, points))
-    reach = np.percentile(np.abs(untaper(sq, sq.to_local(points))), EXTENT_PERCENTILE, axis=0)
-    cap = EXTENT_MARGIN * reach
+    cap = EXTENT_MARGIN * np.abs(untaper(sq, sq.to_local(points))).max(axis=0)
     if (sq.scale > cap).any():
         sq = _solve(points, replace(sq, scale=np.minimum(sq.scale, cap)), max_nfev, cap)
     return _canonical(sq)

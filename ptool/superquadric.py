@@ -28,7 +28,7 @@ KINDS = ("superquadric", "superparaboloid")
 # Smallest positive taper factor (kx z/a3 + 1): points beyond a taper's apex map far outside.
 _MIN_TAPER_FACTOR = 1e-6
 # Parametric samples used to place grid rows at equal arc length.
-_PROFILE_SAMPLES = 2049
+_PROFILE_SAMPLES = 513
 
 
 def _as_array(value, shape: tuple, name: str) -> np.ndarray:
@@ -200,7 +200,7 @@ def sample_superquadric(sq: Superquadric, n: int, seed: int = 0) -> np.ndarray:
     """
     if n < 1:
         raise PtoolError(f"number of surface samples must be positive, got {n}")
-    rows, cols = _grid_size(max(4 * n, 2048))
+    rows, cols = _grid_size(max(2 * n, 1024))
     local, faces = _surface_grid(sq, rows, cols)
     tri = local[faces]
     area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
