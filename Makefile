@@ -16,7 +16,7 @@ $(STAMP): environment.lock pyproject.toml
 	@touch $(STAMP)
 
 repro: setup
-	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/dvc repro
+	PATH="$(CURDIR)/$(BIN):$$PATH" PTOOL_STAGE_TIMES=$(CURDIR)/reports/bench/stages/paper $(BIN)/dvc repro
 
 test: setup
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python -m pytest

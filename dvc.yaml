@@ -1,3 +1,8 @@
+# Each stage runs one notebook through `ptool notebook` (papermill, kernel python3, cwd = repo
+# root), which writes reports/notebooks/<name>.ipynb and reports/html/<name>.html.
+vars:
+  - tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
+
 stages:
   datasets:
     cmd: ptool notebook 01_datasets
@@ -16,4 +21,153 @@ stages:
       - reports/notebooks/01_datasets.ipynb:
           cache: false
       - reports/html/01_datasets.html:
+          cache: false
+
+  ptools:
+    cmd: ptool notebook 02_ptools
+    deps:
+      - notebooks/02_ptools.ipynb
+      - data/raw
+      - ptool/extraction.py
+      - ptool/fitting.py
+      - ptool/superquadric.py
+      - ptool/ptools.py
+      - ptool/ptool_figures.py
+      - ptool/io.py
+      - ptool/labels.py
+    params:
+      - ptools
+    outs:
+      - data/ptools
+      - reports/notebooks/02_ptools.ipynb:
+          cache: false
+      - reports/html/02_ptools.html:
+          cache: false
+
+  simulate:
+    foreach: ${tasks}
+    do:
+      cmd: ptool notebook 03_simulate -p task ${item} --report-name 03_simulate_${item}
+      deps:
+        - notebooks/03_simulate.ipynb
+        - data/ptools/toolweb.parquet
+        - ptool/sim
+        - ptool/simulate.py
+        - ptool/batch.py
+        - ptool/ptools.py
+        - ptool/superquadric.py
+      params:
+        - simulate
+      outs:
+        - data/sim/${item}:
+            persist: true        # finished chunks survive an interrupted run: it resumes
+        - data/sim/${item}.parquet
+        - reports/notebooks/03_simulate_${item}.ipynb:
+            cache: false
+        - reports/html/03_simulate_${item}.html:
+            cache: false
+
+  testsets:
+    cmd: ptool notebook 04_testsets
+    deps:
+      - notebooks/04_testsets.ipynb
+      - data/raw
+      - ptool/testsets.py
+      - ptool/kinect.py
+      - ptool/io.py
+      - ptool/labels.py
+    params:
+      - testsets
+    outs:
+      - data/testsets
+      - reports/notebooks/04_testsets.ipynb:
+          cache: false
+      - reports/html/04_testsets.html:
+          cache: false
+
+  augment:
+    cmd: ptool notebook 05_augment
+    deps:
+      - notebooks/05_augment.ipynb
+      - data/ptools/toolweb.parquet
+      - ptool/augment.py
+      - ptool/ptools.py
+    params:
+      - augment
+    outs:
+      - data/augment
+      - reports/notebooks/05_augment.ipynb:
+          cache: false
+      - reports/html/05_augment.html:
+          cache: false
+
+  learning:
+    foreach: ${tasks}
+    do:
+      cmd: ptool notebook 06_learning -p task ${item} --report-name 06_learning_${item}
+      deps:
+        - notebooks/06_learning.ipynb
+        - data/raw
+        - data/labels
+        - data/ptools/toolweb.parquet
+        - data/sim/${item}.parquet
+        - data/augment/toolweb_augmented.parquet
+        - ptool/training.py
+        - ptool/gp.py
+        - ptool/calibration.py
+        - ptool/balance.py
+        - ptool/models.py
+        - ptool/batch.py
+        - ptool/simulate.py
+        - ptool/sim
+        - ptool/figures.py
+      params:
+        - learning
+        - simulate
+      outs:
+        - data/learning/${item}:
+            persist: true        # simulation chunks survive an interrupted run: it resumes
+        - models/${item}.npz:
+            cache: false
+        - models/${item}.json:
+            cache: false
+        - reports/learning/${item}.json:
+            cache: false
+        - reports/notebooks/06_learning_${item}.ipynb:
+            cache: false
+        - reports/html/06_learning_${item}.html:
+            cache: false
+
+  evaluate:
+    cmd: ptool notebook 07_evaluate
+    deps:
+      - notebooks/07_evaluate.ipynb
+      - data/raw
+      - data/testsets
+      - models
+      - ptool/predict.py
+      - ptool/assess.py
+      - ptool/segmentation.py
+      - ptool/extraction.py
+      - ptool/fitting.py
+      - ptool/scw.py
+      - ptool/evaluate.py
+      - ptool/calibration.py
+      - ptool/report.py
+      - ptool/figures.py
+    params:
+      - evaluate
+    outs:
+      - reports/tables:
+          cache: false
+      - reports/html/index.html:
+          cache: false
+      - reports/html/plotly.min.js:
+          cache: false
+      - reports/notebooks/07_evaluate.ipynb:
+          cache: false
+      - reports/html/07_evaluate.html:
+          cache: false
+    metrics:
+      - reports/metrics.json:
           cache: false

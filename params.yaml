@@ -13,3 +13,61 @@ datasets:
       commit: 35b87d527962769a3e3d3da8e48e9f948f00ba67
   clouds: ["*"]          # glob patterns of the .ply clouds to fetch (other files always come)
   gallery_points: 1500
+
+ptools:
+  raw_dir: data/raw/toolweb
+  out: data/ptools/toolweb.parquet
+  clouds: ["*"]            # glob patterns of the ToolWeb clouds to use
+  seed: 0
+  workers: 2
+  figure_clouds: 4
+
+simulate:
+  ptools_file: data/ptools/toolweb.parquet
+  out_dir: data/sim
+  max_ptools: null         # null: every ToolWeb p-tool
+  trials: 3
+  chunk_size: 50
+  scheduler: null          # null: a local Dask cluster; "tcp://host:8786": an existing cluster
+  workers: 2
+  seed: 0
+  on_invalid: fail
+  scenes: 3
+
+augment:
+  ptools: data/ptools/toolweb.parquet
+  out: data/augment/toolweb_augmented.parquet
+  samples_per_pair: 100
+  neighbours: 1
+  close_factor: 1.0
+  seed: 0
+
+learning:
+  ptools: data/ptools/toolweb.parquet
+  toolweb_sim_dir: data/sim
+  augmented: data/augment/toolweb_augmented.parquet
+  out_dir: data/learning
+  models_dir: models
+  first_size: 5000
+  balanced_size: 5000
+  tolerance: 0.05
+  threshold_steps: 100
+  trials: 3
+  seed: 0
+  gp:
+    n_restarts: 0
+    max_iter: 200
+    warm_start_size: 1000
+
+evaluate:
+  testsets: [toolartec, smallartec, toolkinect]
+  testsets_dir: data/testsets
+  models_dir: models
+  tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
+  use_given_segments: false
+  scw_ideal_tools: 15
+  scw_nu: 0.2
+  random_draws: 100000
+  interactive_views: 4
+  workers: 2
+  seed: 0

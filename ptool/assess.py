@@ -12,7 +12,9 @@ p-tool grown around seed points. Here each of the `SEED_CUTS` seeds is a plane a
 cloud's main axis (at evenly spaced quantiles) splitting it into a grasp side and an action
 side, both fitted freely; the ideal p-tool is kept in the model file for reference. This gives
 the same benefit (p-tools for clouds the segmenter cuts badly, or not at all) with no
-task-specific fitting.
+task-specific fitting. A seed p-tool is kept only when both its parts fit at least as well as
+the worst part of the segmentations' p-tools, so a cut through a head does not become a
+"handle".
 """
 import warnings
 from dataclasses import dataclass, field
@@ -161,6 +163,7 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
         labelings += [s.labels for s in found]
         if not found:
             notes.append("no automatic segmentation passed the fit-error filter; seeds only")
+    segmented = len(labelings)
     labelings += seed_cuts(sub)
     tables, ptools = [], []
     for k, labels in enumerate(labelings):
@@ -168,6 +171,11 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
         tables.append(extraction.table.assign(labeling=k))
         ptools += extraction.ptools
     table = pd.concat(tables, ignore_index=True)
+    worst = table[["grasp_error", "action_error"]].max(axis=1)
+    from_seed = table.labeling >= segmented
+    if (~from_seed).any():
+        keep = ~from_seed | (worst <= worst[~from_seed].max())
+        table, ptools = table[keep].reset_index(drop=True), [p for p, k in zip(ptools, keep) if k]
     if table.empty:
         raise PtoolError(f"{name}: no segment of the cloud could be fitted; is it a tool scan?")
     nearest = cKDTree(sub).query(points)[1]

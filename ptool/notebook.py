@@ -6,8 +6,10 @@ executed copy to ``reports/notebooks/`` and an HTML export to ``reports/html/``,
 everything volatile (papermill timestamps and durations, cell ids, execution metadata) so
 two runs with the same inputs give byte-identical files.
 """
+import json
 import os
 import tempfile
+import time
 from pathlib import Path
 
 import nbformat
@@ -16,6 +18,7 @@ from .errors import PtoolError
 from .paths import repo_root
 
 KERNEL = "python3"
+TIMES_ENV = "PTOOL_STAGE_TIMES"   # a folder: each run's wall time is written there as JSON
 VOLATILE_CELL_KEYS = ("papermill", "execution", "ExecuteTime", "collapsed", "scrolled")
 
 
@@ -45,6 +48,7 @@ def run_notebook(name: str, parameters: dict | None = None, root: Path | None = 
     old = {k: os.environ.get(k) for k in env}
     os.environ.update(env)
     failure = None
+    start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         raw = Path(tmp) / f"{name}.ipynb"
         try:
@@ -58,6 +62,7 @@ def run_notebook(name: str, parameters: dict | None = None, root: Path | None = 
         nb = strip_volatile(nbformat.read(raw, as_version=4))
     _write_atomic(executed, nbformat.writes(nb) + "\n")
     _write_atomic(html, export_html(nb))
+    _record_time(report_name, time.perf_counter() - start, failure is None)
     if failure is not None:
         raise PtoolError(f"notebook {name} failed in cell {failure.exec_count}: "
                          f"{failure.ename}: {failure.evalue} (see {executed})")
@@ -81,6 +86,19 @@ def export_html(nb: nbformat.NotebookNode) -> str:
 
     body, _ = HTMLExporter(template_name="lab").from_notebook_node(nb)
     return body
+
+
+def _record_time(report_name: str, seconds: float, ok: bool) -> None:
+    """Write ``{"stage", "wall_s", "ok"}`` to $PTOOL_STAGE_TIMES/<report_name>.json if set.
+
+    Wall times never enter the reports (they would break byte-identical reruns); the
+    pipeline benchmark collects them from here.
+    """
+    folder = os.environ.get(TIMES_ENV)
+    if folder:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        record = {"stage": report_name, "wall_s": round(seconds, 2), "ok": ok}
+        _write_atomic(Path(folder) / f"{report_name}.json", json.dumps(record) + "\n")
 
 
 def _write_atomic(path: Path, text: str) -> None:

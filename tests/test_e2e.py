@@ -1,42 +1,121 @@
-"""The real pipeline, `dvc repro`, on tests/params.smoke.yaml in a temporary copy of the repo."""
+"""The real pipeline, `dvc repro`, on tests/params.smoke.yaml in temporary copies of the repo.
+
+Two runs: one uninterrupted; one killed (SIGKILL to its whole process group, as when a
+session ends) as soon as its first simulation chunk is on disk, then run again. The second
+must resume without redoing finished runs and end with files identical to the first's.
+"""
+import filecmp
 import os
 import shutil
+import signal
 import subprocess
+import time
+from pathlib import Path
 
 import pandas as pd
 import pytest
 
 pytestmark = pytest.mark.e2e
+COMPARED = ("reports/tables/*", "reports/metrics.json", "reports/html/*", "reports/notebooks/*",
+            "reports/learning/*", "data/sim/*.parquet", "data/ptools/*", "data/testsets/**/*",
+            "data/learning/*/balanced.parquet")
 
 
-def project_files(root):
+def project_files(root: Path) -> list[str]:
     """The files git would hand to a fresh clone: tracked plus untracked, not ignored."""
     out = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"],
                          cwd=root, capture_output=True, text=True, check=True).stdout
     return [f for f in out.splitlines() if (root / f).is_file()]
 
 
-@pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory, repo_root, mirror, venv_bin):
-    copy = tmp_path_factory.mktemp("smoke") / "repo"
+def smoke_copy(repo_root: Path, folder: Path) -> Path:
+    """A copy of the project with the smoke params, no lock and no outputs."""
+    copy = folder / "repo"
     for name in project_files(repo_root):
+        if name == "dvc.lock" or name.startswith(("reports/", "models/")):
+            continue
         (copy / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(repo_root / name, copy / name)
     shutil.copy(copy / "tests" / "params.smoke.yaml", copy / "params.yaml")
-    env = os.environ | {"PATH": f"{venv_bin}{os.pathsep}{os.environ['PATH']}",
-                        "PTOOL_DATASETS_MIRROR": str(mirror), "PTOOL_PROGRESS": "0"}
     subprocess.run(["git", "init", "-q"], cwd=copy, check=True)
-    result = subprocess.run([str(venv_bin / "dvc"), "repro"], cwd=copy, env=env,
-                            capture_output=True, text=True)
-    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return copy
 
 
-def test_datasets_stage(smoke_run):
+@pytest.fixture(scope="module")
+def env(mirror, venv_bin):
+    return os.environ | {"PATH": f"{venv_bin}{os.pathsep}{os.environ['PATH']}",
+                         "PTOOL_DATASETS_MIRROR": str(mirror), "PTOOL_PROGRESS": "0"}
+
+
+def repro(copy: Path, env: dict) -> None:
+    result = subprocess.run(["dvc", "repro"], cwd=copy, env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory, repo_root, env):
+    copy = smoke_copy(repo_root, tmp_path_factory.mktemp("smoke"))
+    repro(copy, env)
+    return copy
+
+
+@pytest.fixture(scope="module")
+def resumed_run(tmp_path_factory, repo_root, env):
+    """(copy, {chunk: mtime_ns}) of a run killed after its first simulation chunk, resumed."""
+    copy = smoke_copy(repo_root, tmp_path_factory.mktemp("resumed"))
+    run = subprocess.Popen(["dvc", "repro"], cwd=copy, env=env, start_new_session=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 900
+    chunks = []
+    while not chunks and run.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+        chunks = sorted(copy.glob("data/sim/*/chunk_*.parquet"))
+    os.killpg(run.pid, signal.SIGKILL)
+    run.wait()
+    assert chunks, "the run ended or timed out before writing a simulation chunk"
+    finished = {c: c.stat().st_mtime_ns for c in chunks}
+    repro(copy, env)
+    return copy, finished
+
+
+def test_every_stage_produced_its_outputs(smoke_run):
     manifest = pd.read_csv(smoke_run / "data/raw/manifest.csv")
-    ok = manifest[manifest.status == "ok"]
-    assert {"toolweb", "toolartec"} == set(ok.dataset)
-    assert (smoke_run / "data/raw/toolweb/hammer_1_3dwh.ply").is_file()
-    assert (smoke_run / "data/raw/toolartec/groundtruth_cutting_lasagna.csv").is_file()
+    assert {"toolweb", "toolartec"} == set(manifest[manifest.status == "ok"].dataset)
+    assert len(pd.read_parquet(smoke_run / "data/ptools/toolweb.parquet")) > 0
+    for task in ("hammering_nail", "lifting_pancake", "rolling_dough", "cutting_lasagna",
+                 "scooping_grains"):
+        assert (smoke_run / f"data/sim/{task}.parquet").is_file()
+        assert (smoke_run / f"models/{task}.npz").is_file()
+        assert (smoke_run / f"reports/html/06_learning_{task}.html").is_file()
     html = (smoke_run / "reports/html/01_datasets.html").read_text()
     assert "Gallery" in html and "image/png" in html
+
+
+def test_tables_have_every_method_and_dataset(smoke_run):
+    t1 = pd.read_csv(smoke_run / "reports/tables/table1.csv")
+    assert {"ours", "scw", "constant", "random", "random_p05", "paper_ours"} <= set(t1.columns)
+    assert set(t1.dataset) == {"toolartec", "smallartec", "toolkinect"}
+    assert t1[["ours", "scw", "constant", "random"]].apply(lambda c: c.between(0, 1)).all().all()
+    t2 = pd.read_csv(smoke_run / "reports/tables/table2.csv")
+    assert "scooping_grains" in set(t2.task)
+    predictions = pd.read_csv(smoke_run / "reports/tables/predictions.csv")
+    assert predictions.ours.between(1, 4).all()
+    assert (smoke_run / "reports/html/index.html").read_text().count("Table I") >= 1
+    status = subprocess.run(["dvc", "metrics", "show"], cwd=smoke_run, capture_output=True,
+                            text=True)
+    assert status.returncode == 0 and "table1" in status.stdout
+
+
+def test_interrupted_run_resumes_without_redoing_finished_runs(resumed_run):
+    copy, finished = resumed_run
+    for chunk, mtime in finished.items():
+        assert chunk.stat().st_mtime_ns == mtime, f"{chunk.name} was simulated again"
+
+
+def test_two_runs_give_identical_results(smoke_run, resumed_run):
+    copy, _ = resumed_run
+    for pattern in COMPARED:
+        files = sorted(p.relative_to(smoke_run) for p in smoke_run.glob(pattern) if p.is_file())
+        assert files, f"nothing to compare in {pattern}"
+        for rel in files:
+            assert filecmp.cmp(smoke_run / rel, copy / rel, shallow=False), f"{rel} differs"
