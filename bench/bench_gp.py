@@ -78,9 +78,12 @@ def _worker(which, n, seed, threads=None):
         model = TaskFunction(random_state=seed).fit(Xtr, ytr)
         fit_s = time.perf_counter() - t0
         pred = model.predict(Xte)
+        run = model.optimizer_runs_[0]
+        warm = run.get("warm_start", {})
         out = {"n_iter": model.n_iter_, "n_fev": model.n_fev_,
                "log_marginal_likelihood": model.log_marginal_likelihood_value_,
-               "message": model.optimizer_runs_[0]["message"]}
+               "message": run["message"],
+               "warm_start_n": warm.get("n_samples"), "warm_start_n_fev": warm.get("n_fev")}
     else:
         bounds = init._bounds(d)
         lo, hi = np.exp(bounds[:, 0]), np.exp(bounds[:, 1])
@@ -109,7 +112,8 @@ def _worker(which, n, seed, threads=None):
     cpu_s = (ru1.ru_utime + ru1.ru_stime) - (ru0.ru_utime + ru0.ru_stime)  # fit + test predictions
     out.update(
         impl=which, n=n, blas_threads=threads, n_features=d, fit_s=round(fit_s, 3), cpu_s=round(cpu_s, 2),
-        s_per_fev=round(fit_s / max(1, out["n_fev"]), 4),
+        # n_iter / n_fev count full-data steps; a warm start's subset steps are listed apart
+        s_per_fev=round(fit_s / max(1, out["n_fev"] + (out.get("warm_start_n_fev") or 0)), 4),
         peak_rss_mib=round(peak / 2**20, 1), rss_before_fit_mib=round(rss_before / 2**20, 1),
         test_rmse=float(np.sqrt(np.mean((pred - yte) ** 2))), noise_std=NOISE_STD,
     )
@@ -169,7 +173,7 @@ def main(argv=None):
         "benchmark": "exact GP fit, ARD squared-exponential + noise, 21 inputs, one L-BFGS-B run",
         "command": " ".join(["python -m bench.bench_gp", *argv]),
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
-                    "blas": blas},
+                    "blas_default": blas},
         "memory_note": "peak_rss_mib is the child process's own peak resident set (ru_maxrss), "
                        "including the interpreter and imports (rss_before_fit_mib)",
         "runs": runs,
