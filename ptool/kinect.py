@@ -30,7 +30,8 @@ with RANSAC (REFERENCE). `simulate_kinect_scan` reproduces that acquisition on a
   within ``table_margin_m`` (6 mm, about twice the noise) of it or below it is dropped; small clusters left over (table
   fragments) are removed by DBSCAN, keeping clusters with at least 20 % of the largest's points, and isolated noise points by
   Open3D's statistical outlier removal (20 neighbours, 2 standard deviations).
-  Normals are estimated and oriented towards the cameras.
+  Normals are estimated (PCA, 20 neighbours) and oriented towards the camera(s) that saw
+  each point (the fused, voxel-averaged direction of the raycast hits' camera-facing normals).
 
 Deterministic for a seed (numpy noise and Open3D's RANSAC / random seed).
 """
@@ -176,7 +177,7 @@ def simulate_kinect_scan(mesh_or_cloud, seed: int = 0, n_views: int = 7, distanc
     center = np.array([0.0, 0.0, 0.5 * (hi[2] - lo[2])])
     eyes, rots = camera_poses(center, n_views, distance_m, arc_deg)
     cos_max = np.cos(np.radians(max_incidence_deg))
-    clouds = []
+    clouds, sides = [], []
     for eye, r in zip(eyes, rots):
         depth, normals, dirs = _render(scene, eye, r, K, width, height)
         valid = np.isfinite(depth) & (depth >= RANGE_M[0]) & (depth <= RANGE_M[1])
@@ -201,10 +202,13 @@ def simulate_kinect_scan(mesh_or_cloud, seed: int = 0, n_views: int = 7, distanc
                 jump |= np.pad(big, pad)
             valid &= ~jump
         pts = eye + dirs[valid] * noisy[valid][:, None]
+        facing = normals[valid] * -np.sign(np.einsum("ij,ij->i", normals[valid], dirs[valid]))[:, None]
         clouds.append(pts)
-    pts = np.vstack(clouds)
+        sides.append(facing)                              # orientation reference: towards this camera
+    pts, ref = np.vstack(clouds), np.vstack(sides)
     inside = (np.abs(pts[:, 0]) < half) & (np.abs(pts[:, 1]) < half) & (pts[:, 2] > -0.05)
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts[inside]))
+    pcd.normals = o3d.utility.Vector3dVector(ref[inside])
     pcd = pcd.voxel_down_sample(voxel_m)
     if len(pcd.points) < 10:
         raise PtoolError("the simulated scan saw almost nothing; check the mesh is in metres")
@@ -215,7 +219,8 @@ def simulate_kinect_scan(mesh_or_cloud, seed: int = 0, n_views: int = 7, distanc
         a, b, c, d = -a, -b, -c, -d
     fused = np.asarray(pcd.points)
     height_above = (fused @ np.array([a, b, c]) + d) / np.linalg.norm([a, b, c])
-    tool = fused[height_above > table_margin_m]
+    above = height_above > table_margin_m
+    tool, ref = fused[above], np.asarray(pcd.normals)[above]
     if len(tool) < 10:
         raise PtoolError("the simulated scan kept no points above the table; the tool is "
                          "thinner than the table margin or too small for the Kinect")
@@ -224,10 +229,12 @@ def simulate_kinect_scan(mesh_or_cloud, seed: int = 0, n_views: int = 7, distanc
     if (labels >= 0).any():
         counts = np.bincount(labels[labels >= 0])
         keep = np.isin(labels, np.flatnonzero(counts >= KEEP_CLUSTER_FRAC * counts.max()))
-        tool = tool[keep]
+        tool, ref = tool[keep], ref[keep]
         tpcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(tool))
-    tpcd, _ = tpcd.remove_statistical_outlier(nb_neighbors=20, std_ratio=2.0)
+    _, kept = tpcd.remove_statistical_outlier(nb_neighbors=20, std_ratio=2.0)
+    tpcd = tpcd.select_by_index(kept)
+    ref = ref[np.asarray(kept, dtype=np.int64)]
     tpcd.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(20))
-    tpcd.orient_normals_towards_camera_location(eyes.mean(0))
-    return Cloud(np.asarray(tpcd.points, dtype=np.float64),
-                 np.asarray(tpcd.normals, dtype=np.float64))
+    normals = np.asarray(tpcd.normals, dtype=np.float64).copy()
+    normals[np.einsum("ij,ij->i", normals, ref) < 0] *= -1
+    return Cloud(np.asarray(tpcd.points, dtype=np.float64), normals)

@@ -52,7 +52,7 @@ from scipy.spatial import cKDTree
 from .errors import PtoolError
 
 # Sweep (the CPC parameters the authors vary, in our terms).
-SEED_RESOLUTIONS = (0.05, 0.08)          # fraction of the bounding-box diagonal
+SEED_RESOLUTIONS = (0.035, 0.06)         # fraction of the bounding-box diagonal
 CONCAVITY_TOLERANCES_DEG = (10.0, 25.0)
 THRESHOLDS_M = tuple(np.round(np.arange(0.0075, 0.02 + 1e-9, 0.0025), 4))
 PART_PENALTY_M = 0.0002
@@ -63,6 +63,7 @@ KNN = 10
 MIN_LINKS = 2
 FIT_POINTS = 400
 MAX_PLANES = 5
+PLANARITY = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,9 +228,10 @@ def candidate_cuts(g: _Graph, concave: np.ndarray, scale: float, max_planes: int
                    min_score: float = 0.3) -> list[np.ndarray]:
     """Edge masks of the best local planar cuts through the concave edges (CPC's idea).
 
-    Every concave edge proposes a plane through its midpoint, normal to the edge (the
-    direction that crosses the concavity), refined to the mean direction of the concave edges
-    near it. A plane cuts the edges whose supervoxels lie on opposite sides and whose
+    Every concave edge proposes a plane through the concave edges near it (within
+    ``2 scale``): fitted to their midpoints by PCA when they spread in a plane (smallest
+    variance under `PLANARITY` times the middle one, a ring around a neck), else normal to
+    their mean direction (the direction that crosses the concavity). A plane cuts the edges whose supervoxels lie on opposite sides and whose
     midpoints are within ``scale`` of it and Euclidean-connected (links under ``2 scale``) to
     the proposing edge, so the cut stays local. Its score is the concave share of the cut,
     each edge weighted by how squarely it crosses the plane (CPC's directional weighting).
@@ -251,6 +253,10 @@ def candidate_cuts(g: _Graph, concave: np.ndarray, scale: float, max_planes: int
         normal = dirs.mean(0)
         normal /= max(np.linalg.norm(normal), 1e-12)
         origin = mid[near].mean(0)
+        if len(near) >= 4:  # a plane through the concave midpoints, when they spread as one
+            spread, axes = np.linalg.eigh(np.cov((mid[near] - origin).T))
+            if spread[0] < PLANARITY * spread[1]:
+                normal = axes[:, 0]
         side = (g.centroids - origin) @ normal
         crosses = (np.sign(side[g.edges[:, 0]]) != np.sign(side[g.edges[:, 1]])) & \
             (np.abs((mid - origin) @ normal) < scale)
