@@ -54,7 +54,7 @@ def synthetic(n, seed=0):
     return X, y
 
 
-def _worker(which, n, seed, threads=None):
+def _worker(which, n, seed, threads=None, warm_start=None):
     """Fit one model in this process and print a JSON line with the measurements."""
     X, y = synthetic(n + 1000, seed)
     Xtr, ytr, Xte, yte = X[:n], y[:n], X[n:], y[n:]
@@ -75,7 +75,7 @@ def _worker(which, n, seed, threads=None):
     init = TaskFunction()
     t0 = time.perf_counter()
     if which == "ours":
-        model = TaskFunction(random_state=seed).fit(Xtr, ytr)
+        model = TaskFunction(random_state=seed, warm_start_size=warm_start).fit(Xtr, ytr)
         fit_s = time.perf_counter() - t0
         pred = model.predict(Xte)
         run = model.optimizer_runs_[0]
@@ -120,10 +120,12 @@ def _worker(which, n, seed, threads=None):
     print(json.dumps(out))
 
 
-def _run_child(which, n, seed, timeout_s, threads=None):
+def _run_child(which, n, seed, timeout_s, threads=None, warm_start=None):
     cmd = [sys.executable, "-m", "bench.bench_gp", "--worker", which, "--n", str(n), "--seed", str(seed)]
     if threads:
         cmd += ["--threads", str(threads)]
+    if warm_start and which == "ours":
+        cmd += ["--warm-start", str(warm_start)]
     load_before = os.getloadavg()
     t0 = time.perf_counter()
     try:
@@ -145,6 +147,7 @@ def main(argv=None):
     ap.add_argument("--n", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=None, help="BLAS threads per fit (default: BLAS's own)")
+    ap.add_argument("--warm-start", type=int, default=None, help="ours: TaskFunction warm_start_size")
     ap.add_argument("--quick", action="store_true", help="n = 500 only")
     ap.add_argument("--ours", type=int, nargs="*", default=None, help="sizes for ptool (default 500 1000 2000 5000)")
     ap.add_argument("--sklearn", type=int, nargs="*", default=None, help="sizes for scikit-learn (default 500 1000 2000)")
@@ -152,7 +155,7 @@ def main(argv=None):
     argv = [] if argv is None else list(argv)  # called by bench/__main__.py: defaults
     args = ap.parse_args(argv)
     if args.worker:
-        _worker(args.worker, args.n, args.seed, args.threads)
+        _worker(args.worker, args.n, args.seed, args.threads, args.warm_start)
         return 0
     ours = args.ours if args.ours is not None else ([500] if args.quick else [500, 1000, 2000, 5000])
     skl = args.sklearn if args.sklearn is not None else ([500] if args.quick else [500, 1000, 2000])
@@ -160,7 +163,7 @@ def main(argv=None):
     for n in sorted(set(ours) | set(skl)):
         for which, sizes in (("ours", ours), ("sklearn", skl)):
             if n in sizes:
-                rec = _run_child(which, n, args.seed, timeout_s=3600, threads=args.threads)
+                rec = _run_child(which, n, args.seed, timeout_s=3600, threads=args.threads, warm_start=args.warm_start)
                 print(json.dumps(rec), file=sys.stderr, flush=True)
                 runs.append(rec)
     try:

@@ -218,7 +218,10 @@ class TaskFunction:
         likelihood of a random subset of this many samples, then continues from that optimum on
         the whole training set. The result is still a maximum of the exact likelihood of all
         samples (the subset only chooses where the full-data optimiser starts); it cuts the
-        number of full-data steps, each of which costs O(n^3). None or 0 disables it.
+        number of full-data steps, each of which costs O(n^3). None or 0 (the default) disables
+        it: on the benchmark's n = 2000 problem a 1000-sample warm start cost as much CPU as a
+        cold start and ended in a worse local optimum (LML 835.2 vs 843.9); at n = 5000 it cut
+        full-data steps from about 100 to 34.
     random_state : int, numpy.random.Generator or None
         Seed of the restart starts.
     n_threads : int or None
@@ -262,7 +265,7 @@ class TaskFunction:
         optimize=True,
         n_restarts=0,
         max_iter=1000,
-        warm_start_size=1000,
+        warm_start_size=None,
         random_state=None,
         n_threads=None,
     ):

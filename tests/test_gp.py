@@ -110,7 +110,7 @@ def test_warm_start_then_full_data_optimum():
     warm_theta = np.array(run["warm_start"]["theta"])
     assert tf.log_marginal_likelihood_value_ > tf.log_marginal_likelihood(warm_theta)
     assert_allclose(tf.log_marginal_likelihood(), tf.log_marginal_likelihood_value_, rtol=1e-12)
-    cold = TaskFunction(n_threads=1, warm_start_size=None, random_state=0).fit(X, y)
+    cold = TaskFunction(n_threads=1, random_state=0).fit(X, y)
     assert "warm_start" not in cold.optimizer_runs_[0]
     assert tf.log_marginal_likelihood_value_ >= cold.log_marginal_likelihood_value_ - 0.5
 
