@@ -34,6 +34,19 @@ simulate:
   on_invalid: fail
   scenes: 3
 
+testsets:
+  raw_dir: data/raw
+  out_dir: data/testsets
+  # SmallArtec: 13 ToolArtec tools, chosen once (covering every rating of every task that the
+  # available scans hold); ToolKinect is their simulated Kinect v2 scan.
+  smallartec_tools: [adjustablespanner_artec, bottleopener_artec, can_artec, chopstick_artec,
+                     forkbig_artec, knifekitchen2_artec, knifekitchen3_artec, pencil_artec,
+                     ricespoon_artec, siliconespoon_artec, spatulaplasticgap_artec,
+                     spatulawoodgap1_artec, woodenspoon2_artec]
+  kinect: {}               # options of ptool.kinect.simulate_kinect_scan (defaults: Kinect v2)
+  kinect_seed: 0
+  figure_tools: [spatulaplasticgap_artec, woodenspoon2_artec, knifekitchen2_artec]
+
 augment:
   ptools: data/ptools/toolweb.parquet
   out: data/augment/toolweb_augmented.parquet

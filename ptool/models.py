@@ -64,7 +64,7 @@ def load_task_model(task: str, folder: str | Path | None = None) -> TaskModel:
     except (ValueError, KeyError, TypeError) as exc:
         raise PtoolError(f"{meta_path}: corrupted model file ({exc}); re-run the learning "
                          "stage") from exc
-    if len(thresholds) != 3 or not np.all(np.diff(thresholds) > 0) or ideal.shape != (21,) \
+    if len(thresholds) != 3 or not np.all(np.diff(thresholds) >= 0) or ideal.shape != (21,) \
             or len(kinds) != 2:
         raise PtoolError(f"{meta_path}: corrupted model file (thresholds, ideal p-tool or "
                          "kinds malformed); re-run the learning stage")

@@ -25,7 +25,7 @@ ptools:
 simulate:
   ptools_file: data/ptools/toolweb.parquet
   out_dir: data/sim
-  max_ptools: 24
+  max_ptools: 40
   trials: 1
   chunk_size: 8
   scheduler: null          # null: a local Dask cluster; "tcp://host:8786": an existing cluster
@@ -33,6 +33,16 @@ simulate:
   seed: 0
   on_invalid: fail
   scenes: 1
+
+testsets:
+  raw_dir: data/raw
+  out_dir: data/testsets
+  # SmallArtec: 13 ToolArtec tools, chosen once (covering every rating of every task that the
+  # available scans hold); ToolKinect is their simulated Kinect v2 scan.
+  smallartec_tools: [knifekitchen2_artec, woodenspoon2_artec]
+  kinect: {}               # options of ptool.kinect.simulate_kinect_scan (defaults: Kinect v2)
+  kinect_seed: 0
+  figure_tools: [knifekitchen2_artec]
 
 augment:
   ptools: data/ptools/toolweb.parquet
