@@ -56,6 +56,8 @@ stages:
         - ptool/batch.py
         - ptool/ptools.py
         - ptool/superquadric.py
+        - ptool/tasks.py
+        - ptool/progress.py
       params:
         - simulate
       outs:

@@ -5,6 +5,19 @@ task simulations in PyBullet, Gaussian-process task functions, and assessment of
 """
 from .errors import PtoolError
 from .io import Cloud, load_cloud
-from .labels import TASKS, load_labels
+from .labels import load_labels
+from .tasks import TASKS
+from .superquadric import Superquadric, inside_outside, sample_superquadric, superquadric_mesh
+from .fitting import fit_superquadric
+from .ptools import PTool, render_ptool
+from .extraction import extract_ptools
+from .simulate import simulate
+from .batch import simulate_many
+from .gp import TaskFunction
+from .assess import Assessment, assess
+from .ingest import ingest
 
-__all__ = ["Cloud", "PtoolError", "TASKS", "load_cloud", "load_labels"]
+__all__ = ["Assessment", "Cloud", "PTool", "PtoolError", "Superquadric", "TASKS",
+           "TaskFunction", "assess", "extract_ptools", "fit_superquadric", "ingest",
+           "inside_outside", "load_cloud", "load_labels", "render_ptool",
+           "sample_superquadric", "simulate", "simulate_many", "superquadric_mesh"]

@@ -28,7 +28,7 @@ from scipy.spatial.transform import Rotation
 from .errors import PtoolError
 from .extraction import cloud_to_ptool, extract_ptools
 from .io import Cloud, validated
-from .labels import TASKS
+from .tasks import TASKS
 from .models import TaskModel, load_task_model
 from .ptools import MASS_BOUNDS_KG, VECTOR_NAMES, PTool
 from .segmentation import segment_cloud

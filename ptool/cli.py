@@ -6,7 +6,7 @@ from pathlib import Path
 import yaml
 
 from .errors import PtoolError
-from .labels import TASKS
+from .tasks import TASKS
 
 
 class Parser(argparse.ArgumentParser):

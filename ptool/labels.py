@@ -12,9 +12,7 @@ import pandas as pd
 
 from .errors import PtoolError
 from .paths import repo_root
-
-TASKS = ("hammering_nail", "lifting_pancake", "rolling_dough", "cutting_lasagna",
-         "scooping_grains")
+from .tasks import TASKS
 COLUMNS = ["dataset", "tool", "task", "rating", "mass_kg", "has_cloud", "source"]
 RENAMES = {"ladle_artec_artec": "ladle_artec"}
 

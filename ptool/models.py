@@ -13,7 +13,7 @@ import numpy as np
 from .calibration import ratings_from_thresholds
 from .errors import PtoolError
 from .gp import TaskFunction
-from .labels import TASKS
+from .tasks import TASKS
 from .paths import repo_root
 
 

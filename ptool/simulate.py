@@ -20,9 +20,8 @@ import numpy as np
 from ptool.errors import PtoolError
 from ptool.sim.tool_body import ToolGeometry, tool_geometry
 from ptool.sim.world import Unstable
+from ptool.tasks import TASKS
 
-TASKS = ("hammering_nail", "lifting_pancake", "rolling_dough", "cutting_lasagna",
-         "scooping_grains")
 _MODULES = {
     "hammering_nail": "ptool.sim.hammering",
     "lifting_pancake": "ptool.sim.lifting",
