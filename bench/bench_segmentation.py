@@ -18,7 +18,7 @@ Measures
   on the best segmentation), when the extraction module is present.
 
 Results go to reports/bench/segmentation.json with the machine's load average beside the
-timings (the machine is shared).
+timings (the machine is shared) and CPU seconds (``time.process_time``) beside wall-clock.
 """
 from __future__ import annotations
 
@@ -49,14 +49,15 @@ def _toolweb_agreement(raw: Path, step: int) -> dict:
         if cloud.segments is None:
             continue
         normals = cloud.normals if cloud.normals is not None else estimate_normals(cloud.points, cloud.faces)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         segs = segment_cloud(cloud.points, normals, seed=0)
-        seconds = time.perf_counter() - t
+        seconds, cpu = time.perf_counter() - t, time.process_time() - c
         aris = [adjusted_rand_score(cloud.segments, s.labels) for s in segs]
         rows.append({"tool": path.stem.lower(), "true_parts": int(len(np.unique(cloud.segments))),
                      "found_parts": segs[0].n_segments, "ari": float(aris[0]),
                      "oracle_ari": float(max(aris)), "n_segmentations": len(segs),
-                     "error_m": float(segs[0].error), "seconds": round(seconds, 3)})
+                     "error_m": float(segs[0].error), "seconds": round(seconds, 3),
+                     "cpu_seconds": round(cpu, 3)})
         print(f"  {rows[-1]['tool']:<24} parts {rows[-1]['true_parts']}/{rows[-1]['found_parts']}"
               f" ARI {aris[0]:.2f}", file=sys.stderr)
     ari = np.array([r["ari"] for r in rows])
@@ -65,6 +66,7 @@ def _toolweb_agreement(raw: Path, step: int) -> dict:
             "mean_oracle_ari": float(np.mean([r["oracle_ari"] for r in rows])),
             "part_count_agreement": float(np.mean([r["true_parts"] == r["found_parts"] for r in rows])),
             "mean_seconds": float(np.mean([r["seconds"] for r in rows])),
+            "mean_cpu_seconds": float(np.mean([r["cpu_seconds"] for r in rows])),
             "per_tool": rows}
 
 
@@ -85,9 +87,10 @@ def _ingest_times(raw: Path) -> dict:
         if (raw / "toolweb" / "hammer_4_3dwh.ply").is_file():
             models.append(("toolweb_hammer_4", raw / "toolweb" / "hammer_4_3dwh.ply"))
         for name, path in models:
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             result = ingest(path, "hammer", out=Path(tmp) / f"{name}.ply", n_points=5000, seed=0)
-            out[name] = {"seconds": round(time.perf_counter() - t, 3), "unit": result.unit,
+            out[name] = {"seconds": round(time.perf_counter() - t, 3),
+                         "cpu_seconds": round(time.process_time() - c, 3), "unit": result.unit,
                          "size_m": round(result.size_m, 4), "n_segments": result.n_segments,
                          "n_faces": int(len(result.cloud.faces))}
     return out
@@ -101,15 +104,16 @@ def _artec_segmentation(raw: Path, limit: int | None) -> tuple[dict, dict]:
     for path in sorted((raw / "toolartec").glob("*.ply"))[:limit]:
         cloud = load_cloud(path)
         normals = cloud.normals if cloud.normals is not None else estimate_normals(cloud.points, cloud.faces)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         segs = segment_cloud(cloud.points, normals, seed=0)
-        seconds = time.perf_counter() - t
+        seconds, cpu = time.perf_counter() - t, time.process_time() - c
         best[path.stem.lower()] = (cloud, segs[0].labels)
         rows.append({"tool": path.stem.lower(), "n_points": len(cloud), "parts": segs[0].n_segments,
                      "n_segmentations": len(segs), "error_m": float(segs[0].error),
-                     "seconds": round(seconds, 3)})
+                     "seconds": round(seconds, 3), "cpu_seconds": round(cpu, 3)})
     secs = np.array([r["seconds"] for r in rows])
     return ({"n_scans": len(rows), "mean_seconds": float(secs.mean()),
+             "mean_cpu_seconds": float(np.mean([r["cpu_seconds"] for r in rows])),
              "median_seconds": float(np.median(secs)), "max_seconds": float(secs.max()),
              "per_scan": rows}, best)
 

@@ -17,17 +17,18 @@ of the same idea, on numpy / scipy / scikit-learn:
    normals ``n1, n2``, the edge is convex when ``(n1 - n2) . (c1 - c2) > 0`` or when the
    normals differ by less than ``concavity_tolerance_deg`` (gentle concavities, such as the
    inside of a spoon bowl, then count as convex).
-4. **Constrained planar cuts** (optional, ``cuts > 0``): a weighted RANSAC over the concave
-   edges' midpoints finds the plane that crosses most concave edges (each weighted by its
-   normal angle and by how squarely its direction crosses the plane) and fewest convex ones;
-   when the concave weight beats ``cut_min_score`` and twice the convex weight, every edge
-   crossing the plane near it (within the plane's local support) is cut. This separates parts
-   that a convex path around the concavity would otherwise keep joined.
-5. **Merge** supervoxels along the remaining convex edges (connected components), then fold
+4. **Merge (LCCP)** supervoxels along convex edges (connected components), then fold
    segments smaller than ``min_segment_frac`` of the points into the neighbour they share
    most links with.
+5. **Constrained planar cuts (CPC)**: every concave edge proposes a local plane through the
+   concave edges near it, normal to their mean direction; a plane's score is the concave
+   share of the edges it crosses near it (Euclidean-connected to the proposing edge, each
+   weighted by how squarely it crosses). The best non-overlapping planes (up to
+   ``max_planes``) are applied alone, in pairs and all together; after a cut the supervoxels
+   are merged along every edge not cut. This separates parts that a convex path around the
+   concavity (or a noisy normal) would keep joined in LCCP.
 
-`segment_cloud` sweeps seed resolution x concavity tolerance x cuts, removes duplicate
+`segment_cloud` sweeps seed resolution x concavity tolerance x {LCCP, CPC cut sets}, removes duplicate
 segmentations, fits each segment with a free superquadric (`ptool.fitting.fit_superquadric`,
 ``kinds=("superquadric",)``) and keeps the segmentations whose mean fit distance is under a
 threshold, relaxed step by step as in REFERENCE.
@@ -63,7 +64,7 @@ KNN = 10
 MIN_LINKS = 2
 FIT_POINTS = 400
 MAX_PLANES = 5
-PLANARITY = 0.1
+PLANARITY = 0.0                          # 0 disables the PCA cut planes (see candidate_cuts)
 
 
 @dataclass(frozen=True, eq=False)
@@ -228,10 +229,12 @@ def candidate_cuts(g: _Graph, concave: np.ndarray, scale: float, max_planes: int
                    min_score: float = 0.3) -> list[np.ndarray]:
     """Edge masks of the best local planar cuts through the concave edges (CPC's idea).
 
-    Every concave edge proposes a plane through the concave edges near it (within
-    ``2 scale``): fitted to their midpoints by PCA when they spread in a plane (smallest
-    variance under `PLANARITY` times the middle one, a ring around a neck), else normal to
-    their mean direction (the direction that crosses the concavity). A plane cuts the edges whose supervoxels lie on opposite sides and whose
+    Every concave edge proposes planes through the concave edges near it (within
+    ``2 scale``): one normal to their mean direction (the direction that crosses the
+    concavity), and, when `PLANARITY` > 0, one fitted to their midpoints by PCA when they
+    spread in a plane (smallest variance under `PLANARITY` times the middle one: a ring
+    around a neck). The PCA planes are off by default: on ToolWeb (every other segmented
+    cloud) they lowered the mean adjusted Rand index from 0.65 to 0.60. A plane cuts the edges whose supervoxels lie on opposite sides and whose
     midpoints are within ``scale`` of it and Euclidean-connected (links under ``2 scale``) to
     the proposing edge, so the cut stays local. Its score is the concave share of the cut,
     each edge weighted by how squarely it crosses the plane (CPC's directional weighting).
@@ -253,21 +256,23 @@ def candidate_cuts(g: _Graph, concave: np.ndarray, scale: float, max_planes: int
         normal = dirs.mean(0)
         normal /= max(np.linalg.norm(normal), 1e-12)
         origin = mid[near].mean(0)
-        if len(near) >= 4:  # a plane through the concave midpoints, when they spread as one
+        normals = [normal]
+        if len(near) >= 4:  # also a plane through the concave midpoints, when they spread as one
             spread, axes = np.linalg.eigh(np.cov((mid[near] - origin).T))
             if spread[0] < PLANARITY * spread[1]:
-                normal = axes[:, 0]
-        side = (g.centroids - origin) @ normal
-        crosses = (np.sign(side[g.edges[:, 0]]) != np.sign(side[g.edges[:, 1]])) & \
-            (np.abs((mid - origin) @ normal) < scale)
-        idx = np.flatnonzero(crosses)
-        if e not in idx:
-            idx = np.append(idx, e)
-        local = idx[_cluster_containing(mid[idx], int(np.flatnonzero(idx == e)[0]), 2 * scale)]
-        squareness = np.abs(direction[local] @ normal)
-        score = float(np.sum(squareness * concave[local]) / max(np.sum(squareness), 1e-12))
-        if score >= min_score and len(local) >= 3:
-            proposals.append((score, local))
+                normals.append(axes[:, 0])
+        for normal in normals:
+            side = (g.centroids - origin) @ normal
+            crosses = (np.sign(side[g.edges[:, 0]]) != np.sign(side[g.edges[:, 1]])) & \
+                (np.abs((mid - origin) @ normal) < scale)
+            idx = np.flatnonzero(crosses)
+            if e not in idx:
+                idx = np.append(idx, e)
+            local = idx[_cluster_containing(mid[idx], int(np.flatnonzero(idx == e)[0]), 2 * scale)]
+            squareness = np.abs(direction[local] @ normal)
+            score = float(np.sum(squareness * concave[local]) / max(np.sum(squareness), 1e-12))
+            if score >= min_score and len(local) >= 3:
+                proposals.append((score, local))
     proposals.sort(key=lambda item: -item[0])
     chosen: list[np.ndarray] = []
     for _, local in proposals:
