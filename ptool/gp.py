@@ -58,6 +58,16 @@ _LBFGS_MEMORY = 30  # L-BFGS-B corrections kept: > n_params halves the steps vs 
 _BLOCK_ROWS = 512  # row block for element-wise passes (bounds temporaries to 512 x n)
 
 
+def _write_npz(path, arrays):
+    """An ``.npz`` that ``np.load`` reads, with fixed entry timestamps (``np.savez`` stamps the
+    current time), so the same model always gives the same bytes."""
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_STORED) as archive:
+        for name, array in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            with archive.open(info, "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asanyarray(array), allow_pickle=False)
+
+
 def _check_X(X, name="X"):
     try:
         X = np.asarray(X, dtype=np.float64)
@@ -516,18 +526,11 @@ class TaskFunction:
             "n_fev": int(self.n_fev_),
             "log_marginal_likelihood": self.log_marginal_likelihood_value_,
         }
-        with open(path, "wb") as fh:
-            np.savez(
-                fh,
-                meta=np.array(json.dumps(meta)),
-                theta=self.theta_,
-                X_train=self.X_train_,
-                y_train=self.y_train_,
-                x_mean=self.x_mean_,
-                x_scale=self.x_scale_,
-                y_mean=np.array(self.y_mean_),
-                y_scale=np.array(self.y_scale_),
-            )
+        arrays = {"meta": np.array(json.dumps(meta)), "theta": self.theta_,
+                  "X_train": self.X_train_, "y_train": self.y_train_, "x_mean": self.x_mean_,
+                  "x_scale": self.x_scale_, "y_mean": np.array(self.y_mean_),
+                  "y_scale": np.array(self.y_scale_)}
+        _write_npz(path, arrays)
         return path
 
     @classmethod

@@ -190,3 +190,15 @@ def test_user_errors():
         tf.predict(X[:, :2])
     with pytest.raises(PtoolError, match="not fitted"):
         TaskFunction(n_threads=1).predict(X)
+
+
+def test_saving_the_same_model_twice_gives_identical_bytes(tmp_path, monkeypatch):
+    import time as clock
+
+    rng = np.random.default_rng(3)
+    X = rng.random((30, 4))
+    model = TaskFunction(optimize=False).fit(X, X.sum(axis=1))
+    model.save(tmp_path / "a.npz")
+    monkeypatch.setattr(clock, "time", lambda: 2e9)  # another moment: np.savez would differ
+    model.save(tmp_path / "b.npz")
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()

@@ -1,0 +1,88 @@
+# The quick profile: every tool and test set, fewer simulations (1 trial, 1000 + 1000 training
+# p-tools per task). `python -m bench.bench_pipeline quick` runs it in a temporary copy and
+# keeps its tables in reports/profiles/quick/.
+datasets:
+  # Local mirror of the upstream datasets (gzip copies + SHA256SUMS), relative to the repo root.
+  # $PTOOL_DATASETS_MIRROR overrides it; when neither exists, files are downloaded over HTTPS.
+  mirror: ../shared/datasets
+  out_dir: data/raw
+  sources:
+    - name: toolweb
+      repo: pauloabelha/ToolWeb
+      commit: edee3a3592eac87e79ed6407bd4d33b4d682febf
+    - name: toolartec
+      repo: pauloabelha/ToolArtec
+      commit: 35b87d527962769a3e3d3da8e48e9f948f00ba67
+  clouds: ["*"]          # glob patterns of the .ply clouds to fetch (other files always come)
+  gallery_points: 1500
+
+ptools:
+  raw_dir: data/raw/toolweb
+  out: data/ptools/toolweb.parquet
+  clouds: ["*"]            # glob patterns of the ToolWeb clouds to use
+  seed: 0
+  workers: 2
+  figure_clouds: 4
+
+simulate:
+  ptools_file: data/ptools/toolweb.parquet
+  out_dir: data/sim
+  max_ptools: null         # null: every ToolWeb p-tool
+  trials: 1
+  chunk_size: 50
+  scheduler: null          # null: a local Dask cluster; "tcp://host:8786": an existing cluster
+  workers: 2
+  seed: 0
+  on_invalid: fail
+  scenes: 3
+
+testsets:
+  raw_dir: data/raw
+  out_dir: data/testsets
+  # SmallArtec: 13 ToolArtec tools, chosen once (covering every rating of every task that the
+  # available scans hold); ToolKinect is their simulated Kinect v2 scan.
+  smallartec_tools: [adjustablespanner_artec, bottleopener_artec, can_artec, chopstick_artec,
+                     forkbig_artec, knifekitchen2_artec, knifekitchen3_artec, pencil_artec,
+                     ricespoon_artec, siliconespoon_artec, spatulaplasticgap_artec,
+                     spatulawoodgap1_artec, woodenspoon2_artec]
+  kinect: {}               # options of ptool.kinect.simulate_kinect_scan (defaults: Kinect v2)
+  kinect_seed: 0
+  figure_tools: [spatulaplasticgap_artec, woodenspoon2_artec, knifekitchen2_artec]
+
+augment:
+  ptools: data/ptools/toolweb.parquet
+  out: data/augment/toolweb_augmented.parquet
+  samples_per_pair: 20
+  neighbours: 1
+  close_factor: 1.0
+  seed: 0
+
+learning:
+  ptools: data/ptools/toolweb.parquet
+  toolweb_sim_dir: data/sim
+  augmented: data/augment/toolweb_augmented.parquet
+  out_dir: data/learning
+  models_dir: models
+  first_size: 1000
+  balanced_size: 1000
+  tolerance: 0.05
+  threshold_steps: 100
+  trials: 1
+  seed: 0
+  gp:
+    n_restarts: 0
+    max_iter: 200
+    warm_start_size: 1000
+
+evaluate:
+  testsets: [toolartec, smallartec, toolkinect]
+  testsets_dir: data/testsets
+  models_dir: models
+  tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
+  use_given_segments: false
+  scw_ideal_tools: 15
+  scw_nu: 0.2
+  random_draws: 100000
+  interactive_views: 4
+  workers: 2
+  seed: 0
