@@ -192,13 +192,13 @@ def test_user_errors():
         TaskFunction(n_threads=1).predict(X)
 
 
-def test_saving_the_same_model_twice_gives_identical_bytes(tmp_path, monkeypatch):
-    import time as clock
+def test_saving_the_same_model_twice_gives_identical_bytes(tmp_path):
+    import time
 
     rng = np.random.default_rng(3)
     X = rng.random((30, 4))
     model = TaskFunction(optimize=False).fit(X, X.sum(axis=1))
     model.save(tmp_path / "a.npz")
-    monkeypatch.setattr(clock, "time", lambda: 2e9)  # another moment: np.savez would differ
+    time.sleep(2.1)  # zip timestamps have 2 s resolution: np.savez would differ now
     model.save(tmp_path / "b.npz")
     assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
