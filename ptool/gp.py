@@ -228,10 +228,12 @@ class TaskFunction:
         likelihood of a random subset of this many samples, then continues from that optimum on
         the whole training set. The result is still a maximum of the exact likelihood of all
         samples (the subset only chooses where the full-data optimiser starts); it cuts the
-        number of full-data steps, each of which costs O(n^3). None or 0 (the default) disables
-        it: on the benchmark's n = 2000 problem a 1000-sample warm start cost as much CPU as a
-        cold start and ended in a worse local optimum (LML 835.2 vs 843.9); at n = 5000 it cut
-        full-data steps from about 100 to 34.
+        number of full-data steps, each of which costs O(n^3). None or 0 disables it. Measured on
+        the benchmark's problem (bench/bench_gp.py): at n = 5000 the warm start reached LML 3410
+        in 34 full-data steps (89 CPU-s) where a cold start stopped at a far worse optimum (LML
+        2372, 63 steps, 210 CPU-s, test RMSE 0.130 vs 0.104); at n = 2000 it ended slightly
+        lower than a cold start (835.2 vs 843.9) for the same CPU. Use n_restarts, or compare
+        with warm_start_size=None, when the last nats matter.
     random_state : int, numpy.random.Generator or None
         Seed of the restart starts.
     n_threads : int or None
@@ -275,7 +277,7 @@ class TaskFunction:
         optimize=True,
         n_restarts=0,
         max_iter=1000,
-        warm_start_size=None,
+        warm_start_size=1000,
         random_state=None,
         n_threads=None,
     ):
