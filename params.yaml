@@ -14,6 +14,29 @@ datasets:
   clouds: ["*"]          # glob patterns of the .ply clouds to fetch (other files always come)
   gallery_points: 1500
 
+ingest:
+  # Size range [min, max] of each tool category's longest extent, metres (the authors' maximum
+  # sizes for hammer, frying pan, mug, rolling pin and spatula; the rest from ToolWeb's models).
+  category_size_m:
+    hammer: [0.2, 0.4]
+    frying_pan: [0.3, 0.5]
+    mug: [0.08, 0.15]
+    rolling_pin: [0.25, 0.4]
+    spatula: [0.2, 0.3]
+    knife: [0.15, 0.45]
+    spoon: [0.1, 0.3]
+    fork: [0.12, 0.3]
+    ladle: [0.12, 0.4]
+    bottle: [0.15, 0.45]
+    bowl: [0.1, 0.3]
+    pen: [0.1, 0.2]
+    chopstick: [0.18, 0.3]
+    plate: [0.15, 0.5]
+    skillet: [0.3, 0.5]
+    squeegee: [0.15, 0.5]
+    mallet: [0.25, 0.45]
+    meshspatula: [0.25, 0.4]
+
 ptools:
   raw_dir: data/raw/toolweb
   out: data/ptools/toolweb.parquet

@@ -59,6 +59,14 @@ def _assess(args: argparse.Namespace) -> None:
             print(f"ptool: wrote {out} (red: grasp, green: action, grey: unused)", file=sys.stderr)
 
 
+def _ingest(args: argparse.Namespace) -> None:
+    from .ingest import ingest, load_priors
+
+    result = ingest(args.model, args.category, args.out, args.points, args.seed,
+                    load_priors(args.params))
+    print(result.summary())
+
+
 def _describe(a) -> str:
     def v(x):
         return "(" + ", ".join(f"{c:+.3f}" for c in x) + ")"
@@ -89,6 +97,15 @@ def build_parser() -> argparse.ArgumentParser:
     ass.add_argument("--models", type=Path, help="folder of task models (default: models/)")
     ass.add_argument("--seed", type=int, default=0)
     ass.set_defaults(run=_assess)
+    ing = commands.add_parser("ingest", help="turn a web mesh into a segmented, metric cloud")
+    ing.add_argument("model", type=Path, help="OBJ, STL, PLY or OFF mesh (m, cm or mm)")
+    ing.add_argument("--category", required=True, help="tool category, e.g. hammer")
+    ing.add_argument("--out", type=Path, help="segmented PLY to write (default: beside MODEL)")
+    ing.add_argument("--points", type=int, default=5000, help="Poisson-disk samples")
+    ing.add_argument("--seed", type=int, default=0)
+    ing.add_argument("--params", default="params.yaml",
+                     help="params file whose ingest.category_size_m gives the size ranges")
+    ing.set_defaults(run=_ingest)
     return parser
 
 

@@ -299,33 +299,6 @@ def ingest(mesh_path: str | Path, category: str, out: str | Path | None = None,
                         principal_length(points), size_range, repairs, best.error)
 
 
-def ingest_main(argv: list[str] | None = None) -> int:
-    """``ptool ingest MODEL --category NAME [--out FILE] [--points N] [--seed S]``.
-
-    Category ranges come from params.yaml ``ingest.category_size_m`` when present, else the
-    defaults. Prints one summary line; a PtoolError becomes one line on stderr and exit 1.
-    """
-    import argparse
-    import sys
-
-    parser = argparse.ArgumentParser(prog="ptool ingest", description=ingest.__doc__.splitlines()[0])
-    parser.add_argument("model", help="OBJ, STL, PLY or OFF mesh")
-    parser.add_argument("--category", required=True, help="tool category, e.g. hammer")
-    parser.add_argument("--out", default=None, help="segmented PLY to write")
-    parser.add_argument("--points", type=int, default=5000, help="Poisson-disk samples")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--params", default="params.yaml", help="params file (repo-relative)")
-    args = parser.parse_args(argv)
-    try:
-        priors = load_priors(args.params)
-        result = ingest(args.model, args.category, args.out, args.points, args.seed, priors)
-    except PtoolError as exc:
-        print(f"ptool ingest: {exc}", file=sys.stderr)
-        return 1
-    print(result.summary())
-    return 0
-
-
 def load_priors(params_file: str | Path = "params.yaml") -> dict:
     """``ingest.category_size_m`` from the params file, or the defaults when absent."""
     from .params import read_params

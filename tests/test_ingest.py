@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from ptool.errors import PtoolError
-from ptool.ingest import (DEFAULT_CATEGORY_SIZE_M, choose_scale, ingest, ingest_main,
+from ptool.cli import main
+from ptool.ingest import (DEFAULT_CATEGORY_SIZE_M, choose_scale, ingest,
                           resolve_category)
 from ptool.io import Cloud, load_cloud, save_ply
 
@@ -123,6 +124,7 @@ def test_non_manifold_repaired_with_warning(tmp_path):
 def test_missing_file_and_cli_error(tmp_path, capsys):
     with pytest.raises(PtoolError, match="not found"):
         ingest(tmp_path / "nope.obj", "hammer")
-    assert ingest_main([str(tmp_path / "nope.obj"), "--category", "hammer"]) == 1
+    assert main(["ingest", str(tmp_path / "nope.obj"), "--category", "hammer"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("ptool ingest: ") and "not found" in err and "Traceback" not in err
+    assert err.startswith("ptool: error: ") and "not found" in err and "Traceback" not in err
+    assert err.count("\n") == 1
