@@ -91,6 +91,7 @@ learning:
     n_restarts: 0
     max_iter: 50
     warm_start_size: 1000
+    n_threads: 1           # BLAS threads; 1 stays fast when other work shares the cores
 
 evaluate:
   testsets: [toolartec, smallartec, toolkinect]
