@@ -35,7 +35,7 @@ import pybullet as p
 
 from .placement import jitter_rotation, task_rotation
 from .tool_body import ToolGeometry
-from .world import TABLE_TOP_Z, build_rig, check_finite, table
+from .world import TABLE_TOP_Z, StallWatch, build_rig, check_finite, table
 
 TASK = "cutting_lasagna"
 DT_S = 1 / 120
@@ -103,8 +103,7 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     food = set(bodies)
     travel = 2 * half + 0.01 + float(np.ptp(act[:, 0]))
     touched = False
-    stalled = 0
-    x_prev = 0.0
+    watch = StallWatch(SPEED_CUT, DT_S, 0.0)
     max_steps = int(3 * travel / SPEED_CUT / DT_S) + 1
     for step in range(max_steps):
         v = SPEED_CUT if touched else SPEED_FREE
@@ -115,10 +114,8 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
         x = c.getJointState(rig.body, 0)[0]
         if x >= travel:
             break
-        stalled = stalled + 1 if x - x_prev < 0.1 * SPEED_CUT * DT_S else 0
-        if stalled * DT_S >= 0.3:
+        if watch.stuck(x):
             return np.nan, "stuck", scene
-        x_prev = x
     else:
         return np.nan, "timeout", scene
     if not touched:

@@ -34,7 +34,7 @@ import pybullet as p
 
 from .placement import jitter_rotation, task_rotation
 from .tool_body import ToolGeometry
-from .world import TABLE_TOP_Z, build_rig, check_finite, table
+from .world import TABLE_TOP_Z, StallWatch, build_rig, check_finite, table
 
 TASK = "rolling_dough"
 DT_S = 1 / 120
@@ -135,8 +135,7 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     if not touched:
         return np.nan, "no contact", scene
     travel = end_x - start_x
-    stalled = 0
-    x_prev = c.getJointState(rig.body, 0)[0]
+    watch = StallWatch(ADVANCE_SPEED, DT_S, c.getJointState(rig.body, 0)[0])
     for step in range(int(3 * travel / ADVANCE_SPEED / DT_S) + 1):
         c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=ADVANCE_SPEED, force=200)
         c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=0, force=0)
@@ -146,10 +145,8 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
         x = c.getJointState(rig.body, 0)[0]
         if x >= travel:
             break
-        stalled = stalled + 1 if x - x_prev < 0.1 * ADVANCE_SPEED * DT_S else 0
-        if stalled * DT_S >= 0.3:
+        if watch.stuck(x):
             return np.nan, "stuck", scene
-        x_prev = x
     else:
         return np.nan, "timeout", scene
     check_finite(c.getLinkState(rig.body, rig.tool_links[0])[0])

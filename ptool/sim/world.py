@@ -176,6 +176,21 @@ def in_contact(c, a: int, b: int) -> bool:
     return len(c.getContactPoints(bodyA=a, bodyB=b)) > 0
 
 
+class StallWatch:
+    """Tells when a driven joint has stopped advancing: moved less than 10 % of its speed in
+    every step for ``limit_s`` seconds (the tool is stuck in the target)."""
+
+    def __init__(self, speed_m_s: float, dt_s: float, x0_m: float, limit_s: float = 0.3):
+        self.min_step, self.limit, self.dt = 0.1 * speed_m_s * dt_s, limit_s, dt_s
+        self.x, self.steps = x0_m, 0
+
+    def stuck(self, x_m: float) -> bool:
+        """Record the joint's new position; True once it has stalled for ``limit_s``."""
+        self.steps = self.steps + 1 if x_m - self.x < self.min_step else 0
+        self.x = x_m
+        return self.steps * self.dt >= self.limit
+
+
 class Unstable(Exception):
     """The physics blew up (NaN or bodies flung far away)."""
 
