@@ -37,6 +37,7 @@ from .sim.placement import task_rotation
 MAX_POINTS = 20_000          # points kept for segmentation and fitting
 MAX_SEGMENTATIONS = 3        # automatic segmentations tried, best first
 SEED_CUTS = 10
+SEED_POINTS = 800            # points a seed segmentation is fitted on (coarse alternatives)
 MIN_POINTS = 10
 MM_EXTENT_M = 3.0            # a tool longer than this is taken to be in millimetres
 
@@ -165,9 +166,11 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
             notes.append("no automatic segmentation passed the fit-error filter; seeds only")
     segmented = len(labelings)
     labelings += seed_cuts(sub)
+    few = np.sort(rng.permutation(len(sub))[:SEED_POINTS])
     tables, ptools = [], []
     for k, labels in enumerate(labelings):
-        extraction = extract_ptools(sub, labels, mass_kg, seed=seed, name=name)
+        on = few if k >= segmented else slice(None)
+        extraction = extract_ptools(sub[on], labels[on], mass_kg, seed=seed, name=name)
         tables.append(extraction.table.assign(labeling=k))
         ptools += extraction.ptools
     table = pd.concat(tables, ignore_index=True)
