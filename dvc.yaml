@@ -78,6 +78,8 @@ stages:
       - ptool/kinect.py
       - ptool/io.py
       - ptool/labels.py
+      - ptool/progress.py
+      - ptool/paths.py
     params:
       - testsets
     outs:

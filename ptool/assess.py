@@ -144,8 +144,10 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
                name: str = "cloud") -> Candidates:
     """All candidate p-tools of a cloud (see the module docstring)."""
     points, notes = clean_points(cloud_or_points, name)
-    if segments is None and isinstance(cloud_or_points, Cloud):
-        segments = cloud_or_points.segments
+    normals = None
+    if isinstance(cloud_or_points, Cloud):
+        segments = cloud_or_points.segments if segments is None else segments
+        normals = cloud_or_points.normals
     mass_kg = check_mass(mass_kg)
     rng = np.random.default_rng(seed)
     keep = np.sort(rng.choice(len(points), MAX_POINTS, replace=False)) \
@@ -160,10 +162,12 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
             raise PtoolError(f"{name}: segments has shape {segments.shape}, expected ({len(points)},)")
         labelings.append(segments[keep])
     else:
-        found = segment_cloud(sub, seed=seed)[:MAX_SEGMENTATIONS]
+        found = segment_cloud(sub, None if normals is None else normals[keep],
+                              seed=seed)[:MAX_SEGMENTATIONS]
         labelings += [s.labels for s in found]
-        if not found:
-            notes.append("no automatic segmentation passed the fit-error filter; seeds only")
+        if np.isinf(found[0].threshold):
+            notes.append("no automatic segmentation passed the fit-error filter; using the "
+                         "best-fitting one")
     segmented = len(labelings)
     labelings += seed_cuts(sub)
     few = np.sort(rng.permutation(len(sub))[:SEED_POINTS])

@@ -13,7 +13,7 @@ import pandas as pd
 from .assess import candidates, choose, clean_points
 from .calibration import calibrate_thresholds, metric1, ratings_from_thresholds
 from .errors import PtoolError
-from .io import load_cloud
+from .io import Cloud, load_cloud
 from .models import load_task_model
 from .scw import ScW, tool_descriptors
 from .segmentation import segment_cloud
@@ -48,7 +48,7 @@ def scw_descriptors(cloud, segments=None, seed: int = 0) -> np.ndarray:
     """ScW descriptors of a cloud: its given segments, else its best automatic segmentation."""
     points, _ = clean_points(cloud.points)
     if segments is None:
-        found = segment_cloud(points, seed=seed)
+        found = segment_cloud(points, cloud.normals, seed=seed)
         segments = found[0].labels if found else np.zeros(len(points), dtype=np.int64)
     return tool_descriptors(points, np.asarray(segments), normals=cloud.normals, seed=seed)
 
@@ -75,7 +75,7 @@ def _assess_one(item: tuple) -> list[dict]:
     segments = cloud.segments if use_given else None
     rows = []
     try:
-        cands = candidates(cloud.points, mass_kg, segments, seed, name=tool)
+        cands = candidates(Cloud(cloud.points, cloud.normals), mass_kg, segments, seed, name=tool)
         shown = display_indices(len(cloud))
         for task in tasks:
             a = choose(cands, load_task_model(task, models_dir))
