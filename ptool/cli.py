@@ -110,7 +110,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exit_:  # usage errors (one line, see Parser) and --help
+        return int(exit_.code or 0)
     try:
         args.run(args)
     except PtoolError as exc:

@@ -130,8 +130,9 @@ def _read_o3d_mesh(path: Path) -> Cloud:
 
     mesh = o3d.io.read_triangle_mesh(str(path))
     if not mesh.has_vertices():
-        raise PtoolError(f"{path}: no vertices could be read; check the file is a valid "
-                         f"{path.suffix} mesh")
+        raise PtoolError(f"{path}: no mesh could be read (no vertices, or vertices without "
+                         f"faces); check it is a valid {path.suffix} mesh, or save bare points "
+                         "as .xyz or .ply")
     mesh.remove_duplicated_vertices()
     faces = np.asarray(mesh.triangles, dtype=np.int64) if mesh.has_triangles() else None
     return Cloud(np.asarray(mesh.vertices, dtype=np.float64), None, faces)
