@@ -1,5 +1,6 @@
 # Each stage runs one notebook through `ptool notebook` (papermill, kernel python3, cwd = repo
-# root), which writes reports/notebooks/<name>.ipynb and reports/html/<name>.html.
+# root), which writes reports/notebooks/<name>.ipynb and reports/html/<name>.html. Every stage
+# depends on the whole ptool package: importing any module imports all of it.
 vars:
   - tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
 
@@ -8,12 +9,7 @@ stages:
     cmd: ptool notebook 01_datasets
     deps:
       - notebooks/01_datasets.ipynb
-      - ptool/datasets.py
-      - ptool/manifests
-      - ptool/io.py
-      - ptool/labels.py
-      - ptool/figures.py
-      - ptool/notebook.py
+      - ptool            # the package (ptool/__init__ imports all of it)
     params:
       - datasets
     outs:
@@ -28,13 +24,7 @@ stages:
     deps:
       - notebooks/02_ptools.ipynb
       - data/raw
-      - ptool/extraction.py
-      - ptool/fitting.py
-      - ptool/superquadric.py
-      - ptool/ptools.py
-      - ptool/ptool_figures.py
-      - ptool/io.py
-      - ptool/labels.py
+      - ptool            # the package (ptool/__init__ imports all of it)
     params:
       - ptools
     outs:
@@ -51,13 +41,7 @@ stages:
       deps:
         - notebooks/03_simulate.ipynb
         - data/ptools/toolweb.parquet
-        - ptool/sim
-        - ptool/simulate.py
-        - ptool/batch.py
-        - ptool/ptools.py
-        - ptool/superquadric.py
-        - ptool/tasks.py
-        - ptool/progress.py
+        - ptool            # the package (ptool/__init__ imports all of it)
       params:
         - simulate
       outs:
@@ -74,12 +58,7 @@ stages:
     deps:
       - notebooks/04_testsets.ipynb
       - data/raw
-      - ptool/testsets.py
-      - ptool/kinect.py
-      - ptool/io.py
-      - ptool/labels.py
-      - ptool/progress.py
-      - ptool/paths.py
+      - ptool            # the package (ptool/__init__ imports all of it)
     params:
       - testsets
     outs:
@@ -94,8 +73,7 @@ stages:
     deps:
       - notebooks/05_augment.ipynb
       - data/ptools/toolweb.parquet
-      - ptool/augment.py
-      - ptool/ptools.py
+      - ptool            # the package (ptool/__init__ imports all of it)
     params:
       - augment
     outs:
@@ -116,15 +94,7 @@ stages:
         - data/ptools/toolweb.parquet
         - data/sim/${item}.parquet
         - data/augment/toolweb_augmented.parquet
-        - ptool/training.py
-        - ptool/gp.py
-        - ptool/calibration.py
-        - ptool/balance.py
-        - ptool/models.py
-        - ptool/batch.py
-        - ptool/simulate.py
-        - ptool/sim
-        - ptool/figures.py
+        - ptool            # the package (ptool/__init__ imports all of it)
       params:
         - learning
         - simulate
@@ -148,17 +118,9 @@ stages:
       - notebooks/07_evaluate.ipynb
       - data/raw
       - data/testsets
+      - data/labels
       - models
-      - ptool/predict.py
-      - ptool/assess.py
-      - ptool/segmentation.py
-      - ptool/extraction.py
-      - ptool/fitting.py
-      - ptool/scw.py
-      - ptool/evaluate.py
-      - ptool/calibration.py
-      - ptool/report.py
-      - ptool/figures.py
+      - ptool            # the package (ptool/__init__ imports all of it)
     params:
       - evaluate
     outs:

@@ -39,7 +39,8 @@ MAX_SEGMENTATIONS = 3        # automatic segmentations tried, best first
 SEED_CUTS = 10
 SEED_POINTS = 800            # points a seed segmentation is fitted on (coarse alternatives)
 MIN_POINTS = 10
-MM_EXTENT_M = 3.0            # a tool longer than this is taken to be in millimetres
+MAX_EXTENT_M = 3.0           # a tool longer than this is in centimetres or millimetres
+CM_EXTENT = 60.0             # ... in centimetres up to this many units, else millimetres
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,12 +114,13 @@ def clean_points(cloud_or_points, name: str = "cloud") -> tuple[np.ndarray, list
     if extent < 1e-4:
         raise PtoolError(f"{name}: all points coincide (extent {extent:.2g} m); not a tool")
     notes = []
-    if extent > MM_EXTENT_M:
-        if extent / 1000 > MM_EXTENT_M:
+    if extent > MAX_EXTENT_M:
+        if extent / 1000 > MAX_EXTENT_M:
             raise PtoolError(f"{name}: the cloud is {extent:.3g} units long, too large even in "
                              "millimetres; give coordinates in metres")
-        points = points / 1000.0
-        notes.append(f"coordinates look like millimetres (extent {extent:.4g}); divided by 1000")
+        unit, factor = ("centimetres", 100.0) if extent <= CM_EXTENT else ("millimetres", 1000.0)
+        points = points / factor
+        notes.append(f"coordinates look like {unit} (extent {extent:.4g}); divided by {factor:g}")
     return points, notes
 
 
@@ -187,6 +189,8 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
         raise PtoolError(f"{name}: no segment of the cloud could be fitted; is it a tool scan?")
     nearest = cKDTree(sub).query(points)[1]
     full = [labels[nearest] for labels in labelings]
+    if segments is not None:
+        full[0] = segments                       # the user's own segments, point for point
     return Candidates(table, tuple(ptools), full, points, tuple(notes))
 
 
@@ -235,6 +239,8 @@ def assess(cloud_or_points, mass_kg: float, task: str, segments=None, seed: int 
     tasks = TASKS if task == "all" else (task,)
     if task != "all" and task not in TASKS:
         raise PtoolError(f"unknown task '{task}'; choose one of {', '.join(TASKS)} or 'all'")
+    if isinstance(models, dict) and not set(tasks) <= set(models):
+        raise PtoolError(f"models has no entry for task(s) {sorted(set(tasks) - set(models))}")
     loaded = {t: models[t] if isinstance(models, dict) else load_task_model(t, models)
               for t in tasks}
     with warnings.catch_warnings():

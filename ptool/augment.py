@@ -9,6 +9,8 @@ import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
 
+from .errors import PtoolError
+
 
 def close_pairs(X: np.ndarray, neighbours: int = 1, close_factor: float = 1.0) -> np.ndarray:
     """Unordered index pairs (m, 2) of rows of ``X`` (n, d) that are close neighbours."""
@@ -21,7 +23,7 @@ def close_pairs(X: np.ndarray, neighbours: int = 1, close_factor: float = 1.0) -
     dist, idx = dist[:, 1:], idx[:, 1:]
     limit = close_factor * dist[:, 0].mean()
     rows = np.repeat(np.arange(len(X)), k)
-    keep = dist.ravel() <= limit
+    keep = (dist.ravel() <= limit) & (rows != idx.ravel())  # duplicates may list themselves
     pairs = np.sort(np.column_stack([rows[keep], idx.ravel()[keep]]), axis=1)
     return np.unique(pairs, axis=0)
 
@@ -63,4 +65,7 @@ def augment(table: pd.DataFrame, columns: list[str], lower: np.ndarray, upper: n
         for name, value in zip(group_by, kinds):
             frame.insert(0, name, value)
         parts.append(frame)
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+    if not parts or not sum(len(f) for f in parts):
+        raise PtoolError("augment: no two p-tools of the same part kinds are close enough to "
+                         "interpolate between; extract p-tools from more clouds")
+    return pd.concat(parts, ignore_index=True)

@@ -5,8 +5,8 @@ a Dask worker (one fresh PyBullet client per run) and written by the driver to
 ``out_dir/chunk_NNNNN.parquet`` atomically (temporary file, then ``os.replace``) as soon as it
 finishes.  Rerunning with the same inputs skips every chunk already on disk, so a run killed
 halfway resumes without redoing or losing finished work.  ``out_dir/manifest.json`` records what
-the chunks belong to (task, trials, seed, chunk size and a digest of the p-tools); a different
-run pointed at the same folder is refused.
+the chunks belong to (task, trials, seed, chunk size, a digest of the p-tools and of the
+simulation code); a different run pointed at the same folder is refused, or restarted.
 
 Every p-tool of a batch uses the same ``seed`` (trial t seeded from (seed, t)), exactly as
 ``simulate(p, task, seed)``: the result of a p-tool never depends on its neighbours, its chunk or
@@ -142,8 +142,21 @@ def _write_atomic(df: pd.DataFrame, path: Path) -> None:
             os.remove(tmp)
 
 
-def _digest(table: pd.DataFrame, task, trials, seed, chunk_size) -> str:
+SIMULATION_CODE = ("simulate.py", "sim", "ptools.py", "superquadric.py")
+
+
+def code_fingerprint() -> str:
+    """sha256 of the source of the modules a run depends on: changed physics, stale chunks."""
+    root = Path(__file__).parent
     h = hashlib.sha256()
+    for name in SIMULATION_CODE:
+        for path in sorted((root / name).rglob("*.py")) if (root / name).is_dir() else [root / name]:
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def _digest(table: pd.DataFrame, task, trials, seed, chunk_size) -> str:
+    h = hashlib.sha256(code_fingerprint().encode())
     h.update(np.ascontiguousarray(table[[f"v{i}" for i in range(21)]].to_numpy()).tobytes())
     h.update("|".join(table["grasp_kind"]).encode())
     h.update("|".join(table["action_kind"]).encode())
@@ -214,7 +227,8 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     if mpath.exists() and json.loads(mpath.read_text()).get("digest") != digest:
         if on_mismatch == "raise":
             raise PtoolError(f"{out} holds chunks of a different run (other p-tools, task, trials, "
-                             "seed or chunk size); use another out_dir or delete that folder")
+                             "seed, chunk size or simulation code); use another out_dir or "
+                             "delete that folder")
         for old in out.glob("chunk_*.parquet"):
             old.unlink()
         mpath.unlink()

@@ -72,10 +72,13 @@ def table3(predictions: pd.DataFrame, dataset: str = "toolartec") -> pd.DataFram
 
 
 def beside_paper(ours: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:
-    """Our table with the paper's figures in ``paper_*`` columns (matched on the index)."""
+    """Our table with the paper's figures in ``paper_*`` columns (matched on the index; in
+    Table I only beside the "paper four" rows, the tasks the paper's figures cover)."""
     flat = ours.reset_index()
     key = paper.index.name
     joined = flat.merge(paper.add_prefix("paper_"), left_on=key, right_index=True, how="left")
+    if "tasks" in joined:
+        joined.loc[joined["tasks"] != "paper four", [f"paper_{c}" for c in paper]] = np.nan
     return joined.set_index(ours.index.names)
 
 

@@ -74,13 +74,20 @@ def validated(cloud: Cloud, name: str) -> Cloud:
         raise PtoolError(f"{name}: {bad.sum()} of {len(pts)} points have NaN or infinite "
                          "coordinates; clean the file or drop those points")
     n = len(pts)
-    for field in ("normals", "segments"):
-        value = getattr(cloud, field)
-        if value is not None and len(value) != n:
-            raise PtoolError(f"{name}: {field} has {len(value)} rows for {n} points")
+    normals, segments = cloud.normals, cloud.segments
+    if normals is not None:
+        normals = np.asarray(normals, dtype=np.float64)
+        if normals.shape != (n, 3) or not np.isfinite(normals).all():
+            raise PtoolError(f"{name}: normals must be {n} finite rows of 3 numbers; drop or "
+                             "recompute them")
+    if segments is not None:
+        segments = np.asarray(segments)
+        if segments.shape != (n,) or not np.issubdtype(segments.dtype, np.integer):
+            raise PtoolError(f"{name}: segments must be {n} integer ids, got shape "
+                             f"{segments.shape} of {segments.dtype}")
     if cloud.faces is not None and len(cloud.faces) and (cloud.faces.max() >= n or cloud.faces.min() < 0):
         raise PtoolError(f"{name}: faces index vertices outside 0..{n - 1}")
-    return Cloud(pts, cloud.normals, cloud.faces, cloud.segments)
+    return Cloud(pts, normals, cloud.faces, segments)
 
 
 def _read_ply(path: Path) -> Cloud:

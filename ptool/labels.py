@@ -37,8 +37,8 @@ def load_labels(raw_dir: str | Path | None = None) -> pd.DataFrame:
     if extra:
         table = pd.concat([table] + [pd.read_csv(f).assign(dataset="toolweb") for f in extra],
                           ignore_index=True)
-    table = table.drop_duplicates()
     key = ["dataset", "tool", "task"]
+    table = table.drop_duplicates(subset=key + ["rating", "mass_kg"])  # agreeing: keep the first
     table = table[~table.duplicated(key, keep=False)]
     clouds = {(p.parent.name, p.stem.lower()) for p in raw.glob("*/*.ply")}
     table["has_cloud"] = [(d, t) in clouds for d, t in zip(table.dataset, table.tool)]

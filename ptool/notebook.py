@@ -57,6 +57,9 @@ def run_notebook(name: str, parameters: dict | None = None, root: Path | None = 
                                 log_output=False)
         except pm.PapermillExecutionError as exc:
             failure = exc
+        except Exception as exc:  # the kernel died or could not start: no notebook to keep
+            _record_time(report_name, time.perf_counter() - start, False)
+            raise PtoolError(f"notebook {name} could not run: {type(exc).__name__}: {exc}") from exc
         finally:
             _restore_env(old)
         nb = strip_volatile(nbformat.read(raw, as_version=4))

@@ -44,13 +44,24 @@ def constant_ratings(toolweb_labels: pd.DataFrame) -> dict[str, int]:
     return best
 
 
-def scw_descriptors(cloud, segments=None, seed: int = 0) -> np.ndarray:
+def scw_descriptors(cloud, segments=None, seed: int = 0, name: str = "cloud") -> np.ndarray:
     """ScW descriptors of a cloud: its given segments, else its best automatic segmentation."""
-    points, _ = clean_points(cloud.points)
+    points, _ = clean_points(cloud.points, name)
     if segments is None:
-        found = segment_cloud(points, cloud.normals, seed=seed)
-        segments = found[0].labels if found else np.zeros(len(points), dtype=np.int64)
+        segments = segment_cloud(points, cloud.normals, seed=seed)[0].labels
     return tool_descriptors(points, np.asarray(segments), normals=cloud.normals, seed=seed)
+
+
+def describe_test_tools(index: pd.DataFrame, seed: int) -> tuple[dict, list[str]]:
+    """ScW descriptors of every test tool keyed (dataset, tool), and the errors of the tools
+    that could not be described (ScW rates those 1, as ours)."""
+    descriptors, errors = {}, []
+    for r in index.itertuples():
+        try:
+            descriptors[r.dataset, r.tool] = scw_descriptors(load_cloud(r.path), None, seed, r.tool)
+        except PtoolError as exc:
+            errors.append(f"{r.dataset}/{r.tool}: {exc}")
+    return descriptors, errors
 
 
 def train_scw(descriptors: dict[str, np.ndarray], labels: pd.DataFrame, n_ideal: int,
@@ -71,14 +82,15 @@ def train_scw(descriptors: dict[str, np.ndarray], labels: pd.DataFrame, n_ideal:
 def _assess_one(item: tuple) -> list[dict]:
     """Our rating and pose for every task of one test tool (runs in a worker process)."""
     dataset, tool, path, mass_kg, tasks, models_dir, use_given, seed = item
-    cloud = load_cloud(path)
-    segments = cloud.segments if use_given else None
     rows = []
     try:
+        cloud = load_cloud(path)
+        segments = cloud.segments if use_given else None
+        models = {task: load_task_model(task, models_dir) for task in tasks}
         cands = candidates(Cloud(cloud.points, cloud.normals), mass_kg, segments, seed, name=tool)
         shown = display_indices(len(cloud))
         for task in tasks:
-            a = choose(cands, load_task_model(task, models_dir))
+            a = choose(cands, models[task])
             d = a.to_dict()
             parts = part_labels(len(cloud), a.grasp_indices, a.action_indices)[shown]
             rows.append({"dataset": dataset, "tool": tool, "task": task, "ours": a.rating,
@@ -96,8 +108,11 @@ def assess_test_tools(index: pd.DataFrame, tasks: tuple, models_dir, use_given_s
                       seed: int, workers: int = 2) -> pd.DataFrame:
     """Our predictions for every test tool: ``index`` rows of dataset, tool, path, mass_kg.
 
-    A tool that cannot be assessed gets rating 1 (the robot would not pick it) and its error.
+    A tool that cannot be assessed gets rating 1 (the robot would not pick it) and its error;
+    missing or broken models stop the run first.
     """
+    for task in tasks:
+        load_task_model(task, models_dir)
     items = [(r.dataset, r.tool, r.path, r.mass_kg, tuple(tasks), str(models_dir),
               use_given_segments, seed) for r in index.itertuples()]
     if workers > 1:
@@ -108,9 +123,12 @@ def assess_test_tools(index: pd.DataFrame, tasks: tuple, models_dir, use_given_s
     return pd.DataFrame(rows)
 
 
-def scw_ratings(test_descriptors: dict, models: dict[str, tuple]) -> pd.DataFrame:
-    """ScW ratings: rows of (dataset, tool) key, task, scw; ``models`` task -> (ScW, thresholds)."""
-    rows = []
+def scw_ratings(index: pd.DataFrame, test_descriptors: dict, models: dict[str, tuple]) -> pd.DataFrame:
+    """ScW ratings of every test tool in ``index`` (rating 1 where it has no descriptor);
+    ``models`` task -> (ScW, thresholds)."""
+    rows = [{"dataset": r.dataset, "tool": r.tool, "task": task, "scw_score": np.nan, "scw": 1}
+            for r in index.itertuples() if (r.dataset, r.tool) not in test_descriptors
+            for task in models]
     for key, desc in test_descriptors.items():
         for task, (model, thresholds) in models.items():
             score = model.score(desc)

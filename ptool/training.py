@@ -34,7 +34,7 @@ AUTHORS_THRESHOLDS = {"hammering_nail": (0.003, 0.004, 0.0044),
 
 def ptool_keys(table: pd.DataFrame) -> pd.Series:
     """A stable key per p-tool (its kinds and its vector to 1e-9), to reuse simulation runs."""
-    rounded = np.round(table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64), 9)
+    rounded = np.round(table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64), 9) + 0.0  # no -0.0
     text = table[KINDS].astype(str).agg("|".join, axis=1)
     return pd.Series([hashlib.sha1(f"{k}|{v.tobytes().hex()}".encode()).hexdigest()
                       for k, v in zip(text, rounded)], index=table.index)

@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from ptool import PtoolError
-from ptool.assess import assess, clean_points
+from ptool.assess import assess, candidates, clean_points
 from ptool.gp import TaskFunction
 from ptool.models import TaskModel, load_task_model
 from ptool.ptools import VECTOR_LOWER, VECTOR_UPPER
@@ -108,3 +108,19 @@ def test_model_files_round_trip_and_corruption_is_refused(model, tmp_path):
     (tmp_path / f"{TASK}.npz").write_bytes(b"\x80\x04pickle")
     with pytest.raises(PtoolError, match="not a valid task-function file"):
         load_task_model(TASK, tmp_path)
+
+
+def test_centimetres_are_told_from_millimetres():
+    points, _ = hammer()
+    in_cm, notes = clean_points(points * 100)
+    assert_allclose(in_cm, points) and "centimetres" in notes[0]
+    in_mm, notes = clean_points(points * 1000)
+    assert_allclose(in_mm, points) and "millimetres" in notes[0]
+
+
+def test_given_segments_come_back_point_for_point():
+    points, segments = hammer()
+    many, labels = np.vstack([points] * 5), np.tile(segments, 5)   # 22 500 points: downsampled
+    cands = candidates(many, 0.5, segments=labels)
+    assert any("downsampled" in note for note in cands.notes)
+    np.testing.assert_array_equal(cands.labelings[0], labels)
