@@ -1,46 +1,42 @@
 """Balance a training set across ratings 1-4 (paper, Section IV-C).
 
-Candidates are rated by a first task function; a balanced subset keeps about the same number of
-p-tools per rating, so that no rating holds more than ``tolerance`` (5 %) more than another.
+Candidates are rated by a first task function; the balanced subset takes the same number of
+p-tools from every rating, so that no rating holds more than 5 % more than another
+(`is_balanced`). Where a rating has too few candidates for its share, it gives all it has and
+its shortfall is shared among the other ratings (water-filling), so the set still reaches its
+target size; the learning report shows how far from balanced it ended.
 """
 import numpy as np
 
 RATINGS = (1, 2, 3, 4)
 
 
-def balanced_quota(available: np.ndarray, target: int, tolerance: float = 0.05) -> np.ndarray:
-    """How many p-tools to take per rating: (4,) ints.
+def balanced_quota(available: np.ndarray, target: int) -> np.ndarray:
+    """How many p-tools to take per rating: (4,) ints summing to min(target, available.sum()).
 
-    ``available`` (4,) counts candidates per rating. Ratings with no candidate at all are left
-    out (nothing can balance them). Each other rating gets an equal share of ``target`` when it
-    has that many; otherwise every rating is capped at ``(1 + tolerance)`` times the scarcest
-    one, and the total falls short of ``target`` (more candidates are needed).
+    Equal shares of ``target`` where every rating has that many candidates; otherwise the
+    scarce ratings give all they have and the others share the rest equally.
     """
     available = np.asarray(available, dtype=np.int64)
-    present = available > 0
     quota = np.zeros(len(available), dtype=np.int64)
-    if not present.any():
-        return quota
-    k = int(present.sum())
-    share = np.full(k, target // k)
-    share[: target % k] += 1
-    have = available[present]
-    if (have >= share).all():
-        quota[present] = share
-        return quota
-    cap = max(int(np.floor(have.min() * (1 + tolerance))), int(have.min()))
-    quota[present] = np.minimum(have, np.minimum(share, cap))
+    left, open_ = min(int(target), int(available.sum())), np.flatnonzero(available > 0)
+    while left > 0 and len(open_):
+        share = np.full(len(open_), left // len(open_))
+        share[: left % len(open_)] += 1
+        take = np.minimum(share, available[open_] - quota[open_])
+        quota[open_] += take
+        left -= int(take.sum())
+        open_ = open_[quota[open_] < available[open_]]
     return quota
 
 
-def balanced_selection(ratings: np.ndarray, target: int, tolerance: float = 0.05,
-                       seed: int = 0) -> np.ndarray:
+def balanced_selection(ratings: np.ndarray, target: int, seed: int = 0) -> np.ndarray:
     """Indices into ``ratings`` (n,) of a balanced subset of at most ``target`` p-tools,
     chosen at random (seeded) within each rating, returned sorted."""
     ratings = np.asarray(ratings)
     rng = np.random.default_rng(seed)
     pools = [np.flatnonzero(ratings == r) for r in RATINGS]
-    quota = balanced_quota(np.array([len(p) for p in pools]), target, tolerance)
+    quota = balanced_quota(np.array([len(p) for p in pools]), target)
     chosen = [rng.choice(pool, size=q, replace=False) for pool, q in zip(pools, quota)]
     return np.sort(np.concatenate(chosen))
 

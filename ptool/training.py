@@ -89,7 +89,7 @@ def fit_task_function(table: pd.DataFrame, sim: pd.DataFrame, **gp_params) -> Ta
 
 
 def balanced_set(first: pd.DataFrame, first_sim: pd.DataFrame, pool: pd.DataFrame,
-                 model: TaskFunction, thresholds, target: int, tolerance: float,
+                 model: TaskFunction, thresholds, target: int,
                  seed: int) -> tuple[pd.DataFrame, np.ndarray]:
     """A balanced training set drawn from the first set (rated by their simulated values)
     and the pool (rated by the first task function); returns the rows and their ratings."""
@@ -99,7 +99,7 @@ def balanced_set(first: pd.DataFrame, first_sim: pd.DataFrame, pool: pd.DataFram
     candidates = pd.concat([first[KINDS + list(VECTOR_NAMES)], pool[KINDS + list(VECTOR_NAMES)]],
                            ignore_index=True)
     ratings = np.concatenate([first_ratings, pool_ratings])
-    chosen = balanced_selection(ratings, target, tolerance, seed)
+    chosen = balanced_selection(ratings, target, seed)
     return candidates.iloc[chosen].reset_index(drop=True), ratings[chosen]
 
 

@@ -1,4 +1,5 @@
-"""Balancing: equal shares when possible, capped at +5 % of the scarcest rating otherwise."""
+"""Balancing: equal shares when possible; scarce ratings give all they have and the others
+share the rest, so the set keeps its size."""
 import numpy as np
 
 from ptool.balance import balanced_quota, balanced_selection, is_balanced
@@ -9,9 +10,11 @@ def test_equal_shares_when_every_rating_has_enough():
     assert balanced_quota(np.array([900, 3000, 400, 5000]), 1002).tolist() == [251, 251, 250, 250]
 
 
-def test_scarce_rating_caps_the_others():
-    quota = balanced_quota(np.array([100, 3000, 40, 5000]), 1000)
-    assert quota.tolist() == [42, 42, 40, 42]
+def test_scarce_ratings_give_all_and_the_others_share_the_rest():
+    assert balanced_quota(np.array([100, 3000, 40, 5000]), 1000).tolist() == [100, 430, 40, 430]
+    assert balanced_quota(np.array([0, 300, 40, 500]), 300).tolist() == [0, 130, 40, 130]
+    assert balanced_quota(np.array([3, 1, 0, 2]), 300).tolist() == [3, 1, 0, 2]
+    assert balanced_quota(np.array([0, 0, 0, 0]), 300).tolist() == [0, 0, 0, 0]
 
 
 def test_selection_is_balanced_seeded_and_within_candidates():
@@ -22,8 +25,3 @@ def test_selection_is_balanced_seeded_and_within_candidates():
     assert is_balanced(ratings[chosen])
     assert not is_balanced(ratings)
     assert (chosen == balanced_selection(ratings, 800, seed=1)).all()
-
-
-def test_ratings_without_candidates_are_left_out():
-    assert balanced_quota(np.array([0, 300, 40, 500]), 300).tolist() == [0, 42, 40, 42]
-    assert balanced_quota(np.array([0, 0, 0, 0]), 300).tolist() == [0, 0, 0, 0]

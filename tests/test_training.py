@@ -3,7 +3,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ptool.balance import is_balanced
 from ptool.gp import TaskFunction
 from ptool.ptools import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
 from ptool.training import (balanced_set, calibrate, ptool_keys, simulate_reusing, task_model,
@@ -64,7 +63,7 @@ def test_balanced_set_and_model():
     first_sim = pd.DataFrame({"value": y}, index=first.index)
     gp = TaskFunction(optimize=False, length_scale=2.0).fit(first[list(VECTOR_NAMES)].to_numpy(), y)
     thresholds = tuple(np.quantile(y, [0.25, 0.5, 0.75]))
-    chosen, ratings = balanced_set(first, first_sim, pool, gp, thresholds, 80, 0.05, seed=0)
-    assert len(chosen) <= 80 and is_balanced(ratings)
+    chosen, ratings = balanced_set(first, first_sim, pool, gp, thresholds, 80, seed=0)
+    assert len(chosen) == 80 and np.bincount(ratings, minlength=5)[1:].min() >= 5
     model = task_model("hammering_nail", gp, thresholds, first, first_sim)
     np.testing.assert_allclose(model.ideal_vector, first.iloc[int(np.argmax(y))][list(VECTOR_NAMES)].to_numpy(dtype=float))
