@@ -7,9 +7,9 @@ mean of its valid runs, NaN when every run failed).
 
 A p-tool whose every run failed (the tool never touched the target, got stuck or timed out)
 is a tool that cannot do the task: it trains the task function with the task's lowest value,
-``FAILED_VALUE`` = 0 (every score formula is bounded below by 0). The authors' code drops
-them instead; keeping them teaches the model where tools fail, which the lifting task (60 %
-failures in the authors' runs) needs.
+``FAILED_VALUE`` = 0 (every score formula is bounded below by 0), as in the authors' own
+training files (failed p-tools have Y = 0). Keeping them teaches the model where tools fail,
+which the lifting task (60 % failures in the authors' runs) needs.
 """
 import hashlib
 
