@@ -28,7 +28,7 @@ from scipy.spatial.transform import Rotation
 from .errors import PtoolError
 from .extraction import cloud_to_ptool, extract_ptools
 from .io import Cloud, validated
-from .tasks import TASKS
+from .tasks import TASKS, check_task
 from .models import TaskModel, load_task_model
 from .ptools import MASS_BOUNDS_KG, VECTOR_NAMES, PTool
 from .segmentation import segment_cloud
@@ -236,9 +236,7 @@ def assess(cloud_or_points, mass_kg: float, task: str, segments=None, seed: int 
     -------
     Assessment, or a dict task -> Assessment for ``task="all"``
     """
-    tasks = TASKS if task == "all" else (task,)
-    if task != "all" and task not in TASKS:
-        raise PtoolError(f"unknown task '{task}'; choose one of {', '.join(TASKS)} or 'all'")
+    tasks = TASKS if task == "all" else (check_task(task),)
     if isinstance(models, dict) and not set(tasks) <= set(models):
         raise PtoolError(f"models has no entry for task(s) {sorted(set(tasks) - set(models))}")
     loaded = {t: models[t] if isinstance(models, dict) else load_task_model(t, models)

@@ -31,7 +31,8 @@ import numpy as np
 import pandas as pd
 
 from ptool.errors import PtoolError
-from ptool.simulate import DEFAULT_TRIALS, check_task, simulate_run
+from ptool.simulate import DEFAULT_TRIALS, simulate_run
+from ptool.tasks import check_task
 from ptool.sim.tool_body import KINDS, validate_vector
 
 KIND_COLUMNS = ("grasp_kind", "action_kind")

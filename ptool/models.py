@@ -13,7 +13,7 @@ import numpy as np
 from .calibration import ratings_from_thresholds
 from .errors import PtoolError
 from .gp import TaskFunction
-from .tasks import TASKS
+from .tasks import check_task
 from .paths import repo_root
 
 
@@ -49,8 +49,7 @@ def default_models_dir() -> Path:
 
 def load_task_model(task: str, folder: str | Path | None = None) -> TaskModel:
     """Read the model pair of ``task``; `PtoolError` names the file and the problem."""
-    if task not in TASKS:
-        raise PtoolError(f"unknown task '{task}'; choose one of {', '.join(TASKS)} or 'all'")
+    check_task(task)
     folder = Path(folder) if folder else default_models_dir()
     meta_path = folder / f"{task}.json"
     if not meta_path.is_file():

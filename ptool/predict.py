@@ -5,13 +5,15 @@ segmentation in the PLY is ignored unless ``use_given_segments``), with their la
 ScW is trained and calibrated on ToolWeb only, from the authors' segments; on test tools it
 gets the best automatic segmentation, as the original gets CPC segments.
 """
+import hashlib
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from .assess import candidates, choose, clean_points
-from .calibration import calibrate_thresholds, metric1, ratings_from_thresholds
+from .calibration import calibrate_thresholds, constant_baseline, ratings_from_thresholds
 from .errors import PtoolError
 from .io import Cloud, load_cloud
 from .models import load_task_model
@@ -35,13 +37,17 @@ def part_labels(n: int, grasp: np.ndarray, action: np.ndarray) -> np.ndarray:
     return labels
 
 
+def content_keys(index: pd.DataFrame) -> list[str]:
+    """A key per test tool that is equal for the same scan and mass (SmallArtec's clouds are
+    copies of ToolArtec's), so each distinct cloud is processed once."""
+    return [f"{hashlib.sha1(Path(r.path).read_bytes()).hexdigest()}|{r.mass_kg}"
+            for r in index.itertuples()]
+
+
 def constant_ratings(toolweb_labels: pd.DataFrame) -> dict[str, int]:
     """Per task, the single rating with the best Metric 1 on ToolWeb's labels."""
-    best = {}
-    for task, group in toolweb_labels.groupby("task"):
-        scores = [metric1(np.full(len(group), r), group.rating) for r in (1, 2, 3, 4)]
-        best[task] = int(np.argmax(scores) + 1)
-    return best
+    return {task: max((1, 2, 3, 4), key=lambda r: constant_baseline(group.rating, r))
+            for task, group in toolweb_labels.groupby("task")}
 
 
 def scw_descriptors(cloud, segments=None, seed: int = 0, name: str = "cloud") -> np.ndarray:
@@ -55,10 +61,12 @@ def scw_descriptors(cloud, segments=None, seed: int = 0, name: str = "cloud") ->
 def describe_test_tools(index: pd.DataFrame, seed: int) -> tuple[dict, list[str]]:
     """ScW descriptors of every test tool keyed (dataset, tool), and the errors of the tools
     that could not be described (ScW rates those 1, as ours)."""
-    descriptors, errors = {}, []
-    for r in index.itertuples():
+    descriptors, errors, done = {}, [], {}
+    for key, r in zip(content_keys(index), index.itertuples()):
         try:
-            descriptors[r.dataset, r.tool] = scw_descriptors(load_cloud(r.path), None, seed, r.tool)
+            if key not in done:
+                done[key] = scw_descriptors(load_cloud(r.path), None, seed, r.tool)
+            descriptors[r.dataset, r.tool] = done[key]
         except PtoolError as exc:
             errors.append(f"{r.dataset}/{r.tool}: {exc}")
     return descriptors, errors
@@ -113,13 +121,18 @@ def assess_test_tools(index: pd.DataFrame, tasks: tuple, models_dir, use_given_s
     """
     for task in tasks:
         load_task_model(task, models_dir)
+    keys = content_keys(index)
+    first = {key: r for key, r in zip(keys, index.itertuples())}     # one row per distinct cloud
     items = [(r.dataset, r.tool, r.path, r.mass_kg, tuple(tasks), str(models_dir),
-              use_given_segments, seed) for r in index.itertuples()]
+              use_given_segments, seed) for r in first.values()]
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
-            rows = [row for result in pool.map(_assess_one, items) for row in result]
+            results = list(pool.map(_assess_one, items))
     else:
-        rows = [row for item in items for row in _assess_one(item)]
+        results = [_assess_one(item) for item in items]
+    by_key = dict(zip(first, results))
+    rows = [row | {"dataset": r.dataset, "tool": r.tool}
+            for key, r in zip(keys, index.itertuples()) for row in by_key[key]]
     return pd.DataFrame(rows)
 
 

@@ -20,7 +20,7 @@ import numpy as np
 from ptool.errors import PtoolError
 from ptool.sim.tool_body import ToolGeometry, tool_geometry
 from ptool.sim.world import Unstable
-from ptool.tasks import TASKS
+from ptool.tasks import TASKS, check_task
 
 _MODULES = {
     "hammering_nail": "ptool.sim.hammering",
@@ -60,12 +60,6 @@ class SimResult:
         v = np.asarray(self.values, float)
         v = v[np.isfinite(v)]
         return float(np.median(v)) if v.size else float("nan")
-
-
-def check_task(task: str) -> str:
-    if task not in TASKS:
-        raise PtoolError(f"unknown task {task!r}; use one of {', '.join(TASKS)}")
-    return task
 
 
 def task_module(task: str):

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ptool.simulate import as_geometry, check_task, task_module, trial_rng
+from ptool.simulate import as_geometry, task_module, trial_rng
+from ptool.tasks import check_task
 from . import world
 
 p = world.p
