@@ -30,14 +30,20 @@ def balanced_quota(available: np.ndarray, target: int) -> np.ndarray:
     return quota
 
 
-def balanced_selection(ratings: np.ndarray, target: int, seed: int = 0) -> np.ndarray:
+def balanced_selection(ratings: np.ndarray, target: int, seed: int = 0,
+                       preferred: np.ndarray | None = None) -> np.ndarray:
     """Indices into ``ratings`` (n,) of a balanced subset of at most ``target`` p-tools,
-    chosen at random (seeded) within each rating, returned sorted."""
+    returned sorted. Within each rating the ``preferred`` candidates ((n,) bool, e.g. p-tools
+    whose ratings were simulated, not predicted) are taken first, each group in a seeded
+    random order."""
     ratings = np.asarray(ratings)
+    preferred = np.zeros(len(ratings), bool) if preferred is None else np.asarray(preferred, bool)
     rng = np.random.default_rng(seed)
     pools = [np.flatnonzero(ratings == r) for r in RATINGS]
     quota = balanced_quota(np.array([len(p) for p in pools]), target)
-    chosen = [rng.choice(pool, size=q, replace=False) for pool, q in zip(pools, quota)]
+    chosen = [np.concatenate([rng.permutation(pool[preferred[pool]]),
+                              rng.permutation(pool[~preferred[pool]])])[:q]
+              for pool, q in zip(pools, quota)]
     return np.sort(np.concatenate(chosen))
 
 

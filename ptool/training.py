@@ -91,15 +91,17 @@ def fit_task_function(table: pd.DataFrame, sim: pd.DataFrame, **gp_params) -> Ta
 def balanced_set(first: pd.DataFrame, first_sim: pd.DataFrame, pool: pd.DataFrame,
                  model: TaskFunction, thresholds, target: int,
                  seed: int) -> tuple[pd.DataFrame, np.ndarray]:
-    """A balanced training set drawn from the first set (rated by their simulated values)
-    and the pool (rated by the first task function); returns the rows and their ratings."""
+    """A balanced training set drawn from the first set (rated by their simulated values,
+    taken first within each rating: their ratings are known and their runs done) and the pool
+    (rated by the first task function); returns the rows and their ratings."""
     first_ratings = ratings_from_thresholds(training_values(first_sim.loc[first.index]), thresholds)
     pool_ratings = ratings_from_thresholds(
         model.predict(pool[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)), thresholds)
     candidates = pd.concat([first[KINDS + list(VECTOR_NAMES)], pool[KINDS + list(VECTOR_NAMES)]],
                            ignore_index=True)
     ratings = np.concatenate([first_ratings, pool_ratings])
-    chosen = balanced_selection(ratings, target, seed)
+    simulated = np.arange(len(ratings)) < len(first)
+    chosen = balanced_selection(ratings, target, seed, preferred=simulated)
     return candidates.iloc[chosen].reset_index(drop=True), ratings[chosen]
 
 

@@ -25,3 +25,11 @@ def test_selection_is_balanced_seeded_and_within_candidates():
     assert is_balanced(ratings[chosen])
     assert not is_balanced(ratings)
     assert (chosen == balanced_selection(ratings, 800, seed=1)).all()
+
+
+def test_preferred_candidates_come_first_within_each_rating():
+    ratings = np.array([1] * 10 + [2] * 10 + [1] * 300 + [2] * 300)
+    preferred = np.arange(len(ratings)) < 20
+    chosen = balanced_selection(ratings, 40, seed=0, preferred=preferred)
+    assert set(range(20)) <= set(chosen) and np.bincount(ratings[chosen]).tolist() == [0, 20, 20]
+    assert set(balanced_selection(ratings, 10, seed=0, preferred=preferred)) < set(range(20))

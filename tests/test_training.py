@@ -65,5 +65,6 @@ def test_balanced_set_and_model():
     thresholds = tuple(np.quantile(y, [0.25, 0.5, 0.75]))
     chosen, ratings = balanced_set(first, first_sim, pool, gp, thresholds, 80, seed=0)
     assert len(chosen) == 80 and np.bincount(ratings, minlength=5)[1:].min() >= 5
+    assert len(chosen.merge(first, on=list(VECTOR_NAMES))) > 0  # simulated p-tools come first
     model = task_model("hammering_nail", gp, thresholds, first, first_sim)
     np.testing.assert_allclose(model.ideal_vector, first.iloc[int(np.argmax(y))][list(VECTOR_NAMES)].to_numpy(dtype=float))
