@@ -44,7 +44,8 @@ def run_notebook(name: str, parameters: dict | None = None, root: Path | None = 
     html = root / "reports" / "html" / f"{report_name}.html"
     executed.parent.mkdir(parents=True, exist_ok=True)
     html.parent.mkdir(parents=True, exist_ok=True)
-    env = {"PYTHONHASHSEED": "0"}
+    # Open3D would announce its WebVisualizer in the first output that imports it.
+    env = {"PYTHONHASHSEED": "0", "OPEN3D_DISABLE_WEB_VISUALIZER": "true"}
     old = {k: os.environ.get(k) for k in env}
     os.environ.update(env)
     failure = None

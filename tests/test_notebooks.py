@@ -30,7 +30,7 @@ def test_committed_notebook_is_clean(path):
 
 
 def make_root(tmp_path: Path) -> Path:
-    """A minimal project: dvc.yaml marker and one notebook using a parameter and a figure."""
+    """A minimal project: dvc.yaml marker and one notebook using a parameter, a figure and Open3D."""
     tmp_path.mkdir(parents=True, exist_ok=True)
     (tmp_path / "dvc.yaml").write_text("stages: {}\n")
     (tmp_path / "notebooks").mkdir()
@@ -39,7 +39,8 @@ def make_root(tmp_path: Path) -> Path:
                 nbformat.v4.new_code_cell(
                     "import numpy as np, matplotlib.pyplot as plt\n"
                     "rng = np.random.default_rng(n)\nplt.plot(rng.random(n))\nprint({'a', 'b', 'c'})"),
-                nbformat.v4.new_code_cell("import pathlib; print(pathlib.Path.cwd().name)")]
+                nbformat.v4.new_code_cell(  # Open3D must not announce itself in the output
+                    "import pathlib, open3d; print(pathlib.Path.cwd().name)")]
     nb.cells[0].metadata["tags"] = ["parameters"]
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     nbformat.write(nb, tmp_path / "notebooks" / "tiny.ipynb")
