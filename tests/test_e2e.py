@@ -1,8 +1,10 @@
 """The real pipeline, `dvc repro`, on tests/params.smoke.yaml in temporary copies of the repo.
 
-Two runs: one uninterrupted; one killed (SIGKILL to its whole process group, as when a
-session ends) as soon as its first simulation chunk is on disk, then run again. The second
-must resume without redoing finished runs and end with files identical to the first's.
+Two runs: one uninterrupted, whose results are then committed as a user would; and one in a
+fresh `git clone` of that commit (so it starts from the committed dvc.lock), killed (SIGKILL to
+its whole process group, as when a session ends) as soon as its first simulation chunk is on
+disk, then run again. The second must resume without redoing finished runs, end with files
+identical to the first's, leave the clone exactly as committed and `dvc status` clean.
 """
 import filecmp
 import os
@@ -52,17 +54,27 @@ def repro(copy: Path, env: dict) -> None:
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
 
 
+def git(folder: Path, *args: str) -> str:
+    return subprocess.run(["git", "-c", "user.name=ptool", "-c", "user.email=ptool@localhost",
+                           *args], cwd=folder, capture_output=True, text=True, check=True).stdout
+
+
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory, repo_root, env):
+    """A copy run once, its lock and results committed."""
     copy = smoke_copy(repo_root, tmp_path_factory.mktemp("smoke"))
     repro(copy, env)
+    git(copy, "add", "-A")
+    git(copy, "commit", "-q", "-m", "smoke results")
     return copy
 
 
 @pytest.fixture(scope="module")
-def resumed_run(tmp_path_factory, repo_root, env):
-    """(copy, {chunk: mtime_ns}) of a run killed after its first simulation chunk, resumed."""
-    copy = smoke_copy(repo_root, tmp_path_factory.mktemp("resumed"))
+def resumed_run(tmp_path_factory, smoke_run, env):
+    """(clone, {chunk: mtime_ns}) of a fresh clone's run killed after its first simulation
+    chunk, then resumed."""
+    copy = tmp_path_factory.mktemp("resumed") / "repo"
+    git(smoke_run.parent, "clone", "-q", str(smoke_run), str(copy))
     run = subprocess.Popen(["dvc", "repro"], cwd=copy, env=env, start_new_session=True,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 900
@@ -91,7 +103,7 @@ def test_every_stage_produced_its_outputs(smoke_run):
     assert "Gallery" in html and "image/png" in html
 
 
-def test_tables_have_every_method_and_dataset(smoke_run):
+def test_tables_have_every_method_and_dataset(smoke_run, env):
     t1 = pd.read_csv(smoke_run / "reports/tables/table1.csv")
     assert {"ours", "scw", "constant", "random", "random_p05", "paper_ours"} <= set(t1.columns)
     assert set(t1.dataset) == {"toolartec", "smallartec", "toolkinect"}
@@ -101,8 +113,8 @@ def test_tables_have_every_method_and_dataset(smoke_run):
     predictions = pd.read_csv(smoke_run / "reports/tables/predictions.csv")
     assert predictions.ours.between(1, 4).all()
     assert (smoke_run / "reports/html/index.html").read_text().count("Table I") >= 1
-    status = subprocess.run(["dvc", "metrics", "show"], cwd=smoke_run, capture_output=True,
-                            text=True)
+    status = subprocess.run(["dvc", "metrics", "show"], cwd=smoke_run, env=env,
+                            capture_output=True, text=True)
     assert status.returncode == 0 and "table1" in status.stdout
 
 
@@ -119,3 +131,11 @@ def test_two_runs_give_identical_results(smoke_run, resumed_run):
         assert files, f"nothing to compare in {pattern}"
         for rel in files:
             assert filecmp.cmp(smoke_run / rel, copy / rel, shallow=False), f"{rel} differs"
+
+
+def test_fresh_clone_reproduces_the_committed_results(resumed_run, env):
+    copy, _ = resumed_run
+    assert git(copy, "status", "--porcelain") == "", "the run changed committed files"
+    status = subprocess.run(["dvc", "status", "--json"], cwd=copy, env=env, capture_output=True,
+                            text=True)
+    assert status.returncode == 0 and status.stdout.strip() == "{}", status.stdout
