@@ -5,7 +5,7 @@ of the repository with the profile's params: ``smoke`` (tests/params.smoke.yaml,
 and what `make bench` runs) or ``quick`` (bench/params.quick.yaml: every tool, fewer
 simulations). The quick profile's tables, metrics and index page are kept in
 reports/profiles/quick/. The paper-scale times are those `make repro` records in
-reports/bench/stages/paper/.
+reports/bench/stages/paper/; ``python -m bench.bench_pipeline paper`` only collects them.
 """
 import json
 import os
@@ -62,18 +62,19 @@ def run_profile(name: str) -> dict:
 
 
 def main(profile: str = "smoke") -> None:
-    if profile not in PROFILES:
-        sys.exit(f"bench_pipeline: unknown profile '{profile}' (known: {', '.join(PROFILES)})")
+    if profile not in (*PROFILES, "paper"):
+        sys.exit(f"bench_pipeline: unknown profile '{profile}' (known: {', '.join(PROFILES)}, paper)")
     out = ROOT / "reports" / "bench" / "pipeline.json"
     result = json.loads(out.read_text()) if out.is_file() else {}
-    result[profile] = {"cpus": os.cpu_count(), "load_average_at_start": os.getloadavg(),
-                       **run_profile(profile)}
+    if profile != "paper":
+        result[profile] = {"cpus": os.cpu_count(), "load_average_at_start": os.getloadavg(),
+                           **run_profile(profile)}
     if PAPER_TIMES.is_dir():
         stages = collect(PAPER_TIMES)
         result["paper"] = {"stages": stages, "total_s": round(sum(stages.values()), 1)}
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps(result[profile], indent=1))
+    print(json.dumps(result.get(profile), indent=1))
 
 
 if __name__ == "__main__":
