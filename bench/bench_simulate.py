@@ -62,15 +62,15 @@ def parse_raw(path: Path) -> list:
     return blocks
 
 
-def authors(task: str):
+def authors(task: str, toolweb: Path = TOOLWEB):
     """(X (n, 21), Y (n,), failed (n,) bool) of the authors' training runs, or None."""
-    files = glob.glob(str(TOOLWEB / f"{task}_training_data_*.mat"))
+    files = glob.glob(str(toolweb / f"{task}_training_data_*.mat"))
     if not files:
         return None
     m = scipy.io.loadmat(files[0])
     X = np.delete(m["X"], DROP, axis=1)
     Y = m["Y"].ravel().astype(float)
-    blocks = parse_raw(TOOLWEB / RAW[task])
+    blocks = parse_raw(toolweb / RAW[task])
     failed = np.array([len(b) > 0 and all(v < 0 for v in b) for b in blocks])
     return X, Y, failed
 
@@ -89,9 +89,9 @@ def authors_ptools() -> pd.DataFrame:
     return table
 
 
-def cloud_of_rows() -> np.ndarray:
+def cloud_of_rows(toolweb: Path = TOOLWEB) -> np.ndarray:
     """Name of the ToolWeb cloud each of the authors' 1564 training p-tools comes from."""
-    m = scipy.io.loadmat(str(TOOLWEB / "extracted_ptools_22-Nov-2017.mat"))
+    m = scipy.io.loadmat(str(toolweb / "extracted_ptools_22-Nov-2017.mat"))
     A = m["all_ptools"]
     cloud = np.array([""] * len(A), dtype=object)
     for j in range(m["ptools"].shape[1]):

@@ -43,12 +43,18 @@ def test_real_toolartec_counts_match_reference(tmp_path, mirror):
     assert "ladle_artec" in set(labels[labels.task == "cutting_lasagna"].tool)
 
 
-def test_committed_toolweb_labels_cover_every_cloud_for_rolling_and_cutting(repo_root, mirror):
-    extra = pd.read_csv(repo_root / "data/labels/toolweb_rolling_cutting.csv")
+def test_committed_toolweb_labels_are_derived_from_toolweb_alone(repo_root, mirror, tmp_path):
+    """The rolling/cutting ToolWeb labels are what scripts/toolweb_labels.py makes from the
+    authors' ToolWeb runs: regenerating them gives the committed file byte for byte."""
+    from scripts.toolweb_labels import main
+
+    main([str(mirror / "toolweb"), str(tmp_path / "labels.csv")])
+    committed = repo_root / "data/labels/toolweb_rolling_cutting.csv"
+    assert (tmp_path / "labels.csv").read_bytes() == committed.read_bytes()
+    extra = pd.read_csv(committed)
     clouds = {p.name.removesuffix(".ply.gz") for p in (mirror / "toolweb").glob("*.ply.gz")}
     for task in ("rolling_dough", "cutting_lasagna"):
         rows = extra[extra.task == task]
-        assert set(rows.tool) == clouds
-        assert set(rows.rating) == {1, 2, 3, 4}
-    assert extra.source.str.contains("analogy").all()
+        assert len(set(rows.tool) & clouds) >= 100 and set(rows.rating) == {1, 2, 3, 4}
+    assert not extra.source.str.contains("artec").any()
     assert (extra.mass_kg > 0).all()
