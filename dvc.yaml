@@ -9,6 +9,7 @@ stages:
     cmd: ptool notebook 01_datasets
     deps:
       - notebooks/01_datasets.ipynb
+      - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - ptool            # the package (ptool/__init__ imports all of it)
     params:
       - datasets
@@ -23,6 +24,7 @@ stages:
     cmd: ptool notebook 02_ptools
     deps:
       - notebooks/02_ptools.ipynb
+      - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - data/raw
       - ptool            # the package (ptool/__init__ imports all of it)
     params:
@@ -57,6 +59,7 @@ stages:
     cmd: ptool notebook 04_testsets
     deps:
       - notebooks/04_testsets.ipynb
+      - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - data/raw
       - ptool            # the package (ptool/__init__ imports all of it)
     params:

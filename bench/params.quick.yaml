@@ -62,6 +62,15 @@ simulate:
 testsets:
   raw_dir: data/raw
   out_dir: data/testsets
+  # ToolArtec: the 22 scans the shared mirror holds (upstream has 50), listed so that the
+  # tables stay the same when the scans come from upstream; null: every scan present.
+  toolartec_tools: [adjustablespanner_artec, bottleopener_artec, can_artec, chopstick_artec,
+                    forkbig_artec, knifechinese2_artec, knifekitchen2_artec,
+                    knifekitchen3_artec, measurecupsmall_artec, pencil_artec, ricespoon_artec,
+                    scissors_artec, scissorsbig_artec, siliconespoon_artec,
+                    smallwoodenspoon_artec, spatulaplasticgap_artec, spatulawoodgap1_artec,
+                    spatulawoodgap2_artec, spoonmetalplastic_artec, woodenspatula_artec,
+                    woodenspoon2_artec, woodenspoon3_artec]
   # SmallArtec: 13 ToolArtec tools, chosen once (covering every rating of every task that the
   # available scans hold); ToolKinect is their simulated Kinect v2 scan.
   smallartec_tools: [adjustablespanner_artec, bottleopener_artec, can_artec, chopstick_artec,

@@ -60,6 +60,7 @@ simulate:
 testsets:
   raw_dir: data/raw
   out_dir: data/testsets
+  toolartec_tools: null    # every ToolArtec scan fetched
   # SmallArtec: 13 ToolArtec tools, chosen once (covering every rating of every task that the
   # available scans hold); ToolKinect is their simulated Kinect v2 scan.
   smallartec_tools: [knifekitchen2_artec, woodenspoon2_artec]
