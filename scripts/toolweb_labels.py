@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from bench.bench_simulate import authors, cloud_of_rows
+from ptool.calibration import ratings_from_thresholds
 from ptool.labels import load_labels
 from ptool.training import AUTHORS_THRESHOLDS
 
@@ -44,7 +45,7 @@ def derived_labels(toolweb: Path) -> pd.DataFrame:
         thresholds = np.asarray(AUTHORS_THRESHOLDS[task])
         for tool, group in values.groupby(level=0):
             best = float(group.max())
-            rating = 1 + int(np.searchsorted(thresholds, best, side="right"))
+            rating = int(ratings_from_thresholds([best], thresholds)[0])
             source = (f"authors' Gazebo runs: best of {len(group)} p-tools {best:.4g}, authors' "
                       f"thresholds {' / '.join(f'{t:g}' for t in thresholds)}")
             rows.append({"tool": tool, "task": task, "rating": rating,
