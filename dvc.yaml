@@ -1,6 +1,7 @@
 # Each stage runs one notebook through `ptool notebook` (papermill, kernel python3, cwd = repo
-# root), which writes reports/notebooks/<name>.ipynb and reports/html/<name>.html. Every stage
-# depends on the whole ptool package: importing any module imports all of it.
+# root), which writes reports/notebooks/<name>.ipynb and reports/html/<name>.html. Each stage
+# declares the ptool modules its notebook imports, directly or not, and the notebook runner
+# (tests/test_stage_deps.py checks it), so an edit re-runs only the stages that use it.
 vars:
   - tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
 
@@ -10,7 +11,22 @@ stages:
     deps:
       - notebooks/01_datasets.ipynb
       - data/labels      # the extra ToolWeb labels (load_labels reads them)
-      - ptool            # the package (ptool/__init__ imports all of it)
+      - ptool/__init__.py
+      - ptool/data/__init__.py
+      - ptool/data/datasets.py
+      - ptool/data/labels.py
+      - ptool/errors.py
+      - ptool/io.py
+      - ptool/paths.py
+      - ptool/pipeline/__init__.py
+      - ptool/pipeline/params.py
+      - ptool/pipeline/runner.py
+      - ptool/progress.py
+      - ptool/reporting/__init__.py
+      - ptool/reporting/data_figures.py
+      - ptool/reporting/style.py
+      - ptool/tasks.py
+      - ptool/data/manifests   # the pinned file lists
     params:
       - datasets
     outs:
@@ -26,7 +42,25 @@ stages:
       - notebooks/02_ptools.ipynb
       - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - data/raw
-      - ptool            # the package (ptool/__init__ imports all of it)
+      - ptool/__init__.py
+      - ptool/data/__init__.py
+      - ptool/data/authors.py
+      - ptool/data/labels.py
+      - ptool/errors.py
+      - ptool/geometry/__init__.py
+      - ptool/geometry/extraction.py
+      - ptool/geometry/fitting.py
+      - ptool/geometry/ptool.py
+      - ptool/geometry/superquadric.py
+      - ptool/io.py
+      - ptool/paths.py
+      - ptool/pipeline/__init__.py
+      - ptool/pipeline/params.py
+      - ptool/pipeline/runner.py
+      - ptool/reporting/__init__.py
+      - ptool/reporting/ptool_figures.py
+      - ptool/reporting/style.py
+      - ptool/tasks.py
     params:
       - ptools
     outs:
@@ -43,7 +77,21 @@ stages:
       deps:
         - notebooks/03_simulate.ipynb
         - data/ptools/toolweb.parquet
-        - ptool            # the package (ptool/__init__ imports all of it)
+        - ptool/__init__.py
+        - ptool/errors.py
+        - ptool/geometry/__init__.py
+        - ptool/geometry/ptool.py
+        - ptool/geometry/superquadric.py
+        - ptool/io.py
+        - ptool/paths.py
+        - ptool/pipeline/__init__.py
+        - ptool/pipeline/params.py
+        - ptool/pipeline/runner.py
+        - ptool/progress.py
+        - ptool/reporting/__init__.py
+        - ptool/reporting/scenes.py
+        - ptool/sim
+        - ptool/tasks.py
       params:
         - simulate
       outs:
@@ -61,7 +109,21 @@ stages:
       - notebooks/04_testsets.ipynb
       - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - data/raw
-      - ptool            # the package (ptool/__init__ imports all of it)
+      - ptool/__init__.py
+      - ptool/data/__init__.py
+      - ptool/data/kinect.py
+      - ptool/data/labels.py
+      - ptool/data/testsets.py
+      - ptool/errors.py
+      - ptool/io.py
+      - ptool/paths.py
+      - ptool/pipeline/__init__.py
+      - ptool/pipeline/params.py
+      - ptool/pipeline/runner.py
+      - ptool/progress.py
+      - ptool/reporting/__init__.py
+      - ptool/reporting/testset_figures.py
+      - ptool/tasks.py
     params:
       - testsets
     outs:
@@ -76,7 +138,18 @@ stages:
     deps:
       - notebooks/05_augment.ipynb
       - data/ptools/toolweb.parquet
-      - ptool            # the package (ptool/__init__ imports all of it)
+      - ptool/__init__.py
+      - ptool/errors.py
+      - ptool/geometry/__init__.py
+      - ptool/geometry/ptool.py
+      - ptool/geometry/superquadric.py
+      - ptool/io.py
+      - ptool/learning/__init__.py
+      - ptool/learning/augment.py
+      - ptool/paths.py
+      - ptool/pipeline/__init__.py
+      - ptool/pipeline/params.py
+      - ptool/pipeline/runner.py
     params:
       - augment
     outs:
@@ -97,7 +170,30 @@ stages:
         - data/ptools/toolweb.parquet
         - data/sim/${item}.parquet
         - data/augment/toolweb_augmented.parquet
-        - ptool            # the package (ptool/__init__ imports all of it)
+        - ptool/__init__.py
+        - ptool/data/__init__.py
+        - ptool/data/labels.py
+        - ptool/errors.py
+        - ptool/geometry/__init__.py
+        - ptool/geometry/ptool.py
+        - ptool/geometry/superquadric.py
+        - ptool/io.py
+        - ptool/learning/__init__.py
+        - ptool/learning/balance.py
+        - ptool/learning/calibration.py
+        - ptool/learning/gp.py
+        - ptool/learning/model_files.py
+        - ptool/learning/stage.py
+        - ptool/paths.py
+        - ptool/pipeline/__init__.py
+        - ptool/pipeline/params.py
+        - ptool/pipeline/runner.py
+        - ptool/progress.py
+        - ptool/reporting/__init__.py
+        - ptool/reporting/learning_figures.py
+        - ptool/reporting/style.py
+        - ptool/sim
+        - ptool/tasks.py
       params:
         - learning
         - simulate
@@ -116,6 +212,8 @@ stages:
             cache: false
 
   evaluate:
+    # The index page links every stage's report, listed from dvc.yaml (ptool.pipeline.stages);
+    # DVC refuses dvc.yaml as a dependency, and no table or figure depends on it.
     cmd: ptool notebook 07_evaluate
     deps:
       - notebooks/07_evaluate.ipynb
@@ -123,7 +221,29 @@ stages:
       - data/testsets
       - data/labels
       - models
-      - ptool            # the package (ptool/__init__ imports all of it)
+      - ptool/__init__.py
+      - ptool/assessment
+      - ptool/data/__init__.py
+      - ptool/data/labels.py
+      - ptool/errors.py
+      - ptool/evaluation
+      - ptool/geometry
+      - ptool/io.py
+      - ptool/learning/__init__.py
+      - ptool/learning/calibration.py
+      - ptool/learning/gp.py
+      - ptool/learning/model_files.py
+      - ptool/paths.py
+      - ptool/pipeline
+      - ptool/reporting/__init__.py
+      - ptool/reporting/evaluation_figures.py
+      - ptool/reporting/index_page.py
+      - ptool/reporting/style.py
+      - ptool/sim/__init__.py
+      - ptool/sim/placement.py
+      - ptool/sim/tool_body.py
+      - ptool/sim/world.py
+      - ptool/tasks.py
     params:
       - evaluate
     outs:
@@ -137,6 +257,23 @@ stages:
           cache: false
       - reports/html/07_evaluate.html:
           cache: false
-    metrics:
-      - reports/metrics.json:
+    metrics:                 # the headline figures, one small file per test set
+      - reports/metrics/toolartec.json:
           cache: false
+      - reports/metrics/smallartec.json:
+          cache: false
+      - reports/metrics/toolkinect.json:
+          cache: false
+
+# `dvc plots show` draws these (HTML under dvc_plots/).
+plots:
+  - confusion, ours (ToolArtec, paper four tasks):
+      template: confusion
+      x: ours
+      y:
+        reports/tables/confusion_toolartec.csv: truth
+  - confusion, ScW (ToolArtec, paper four tasks):
+      template: confusion
+      x: scw
+      y:
+        reports/tables/confusion_toolartec.csv: truth

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ptool.assess import assess
+from ptool.assessment.assess import assess
 from ptool.io import load_cloud
-from ptool.labels import load_labels
+from ptool.data.labels import load_labels
 
 ROOT = Path(__file__).resolve().parent.parent
 SCANS = 5

@@ -53,7 +53,7 @@ CASES = {
 
 
 def _synthetic(case: str, seed: int):
-    from ptool.superquadric import Superquadric, sample_superquadric
+    from ptool.geometry.superquadric import Superquadric, sample_superquadric
 
     kind, scale, shape, taper = CASES[case]
     truth = Superquadric(kind, scale, shape, taper, Rotation.random(random_state=seed).as_matrix(),
@@ -65,7 +65,7 @@ def _synthetic(case: str, seed: int):
 
 def recovery(seeds: int) -> dict:
     """Per case: median and max of the errors over ``seeds`` random placements."""
-    from ptool.fitting import fit_superquadric
+    from ptool.geometry.fitting import fit_superquadric
 
     out = {}
     for case in CASES:
@@ -105,7 +105,7 @@ def _timed(function, repeats: int) -> tuple[float, float]:
 def timings(segments: int) -> dict:
     from threadpoolctl import threadpool_limits
 
-    from ptool.fitting import fit_model, fit_superquadric, initial_guesses
+    from ptool.geometry.fitting import fit_model, fit_superquadric, initial_guesses
 
     clouds = [_synthetic(case, seed)[1] for seed in range(segments // len(CASES) + 1)
               for case in CASES][:segments]
@@ -133,7 +133,7 @@ def _toolweb_clouds() -> list[tuple]:
     import scipy.io as sio
     from plyfile import PlyData
 
-    from ptool.ptools import MASS_BOUNDS_KG
+    from ptool.geometry.ptool import MASS_BOUNDS_KG
 
     mat = sio.loadmat(MIRROR / AUTHORS_MAT)
     masses = {str(n[0]).removesuffix(".ply"): float(m)
@@ -154,7 +154,7 @@ def _toolweb_clouds() -> list[tuple]:
 def toolweb() -> dict:
     import scipy.io as sio
 
-    from ptool.extraction import extract_all
+    from ptool.geometry.extraction import extract_all
 
     clouds = _toolweb_clouds()
     load_before = os.getloadavg()

@@ -1,4 +1,4 @@
-"""Benchmark: ptool's exact GP (ptool.gp.TaskFunction) against scikit-learn's GaussianProcessRegressor.
+"""Benchmark: ptool's exact GP (ptool.learning.gp.TaskFunction) against scikit-learn's GaussianProcessRegressor.
 
 Run from the repository root::
 
@@ -63,7 +63,7 @@ def _worker(which, n, seed, threads=None, warm_start=None):
     from sklearn.gaussian_process import GaussianProcessRegressor
     from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
-    from ptool.gp import TaskFunction
+    from ptool.learning.gp import TaskFunction
 
     if threads:
         from threadpoolctl import threadpool_limits

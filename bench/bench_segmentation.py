@@ -7,14 +7,14 @@ Run from the repository root (after the datasets stage)::
 
 Measures
 
-- agreement of `ptool.segmentation.segment_cloud` with the authors' ToolWeb segmentation
+- agreement of `ptool.geometry.segmentation.segment_cloud` with the authors' ToolWeb segmentation
   (the 88 clouds with a ``segm`` property): adjusted Rand index of the first (best-ranked)
   segmentation and of the best one returned (oracle), and the share of tools whose part count
   matches; normals from the file, else from its faces;
-- wall-clock time to ingest one model (`ptool.ingest.ingest`, 5000 points): a synthetic
+- wall-clock time to ingest one model (`ptool.data.ingest.ingest`, 5000 points): a synthetic
   hammer in millimetres and ToolWeb's hammer_4 mesh;
 - time to segment each ToolArtec scan (the scans' own normals), parts found;
-- p-tools per ToolArtec and per simulated ToolKinect cloud (`ptool.extraction.extract_ptools`
+- p-tools per ToolArtec and per simulated ToolKinect cloud (`ptool.geometry.extraction.extract_ptools`
   on the best segmentation), when the extraction module is present.
 
 Results go to reports/bench/segmentation.json with the machine's load average beside the
@@ -41,7 +41,7 @@ def _toolweb_agreement(raw: Path, step: int) -> dict:
     from sklearn.metrics import adjusted_rand_score
 
     from ptool.io import load_cloud
-    from ptool.segmentation import estimate_normals, segment_cloud
+    from ptool.geometry.segmentation import estimate_normals, segment_cloud
 
     rows = []
     for path in sorted((raw / "toolweb").glob("*.ply"))[::step]:
@@ -73,7 +73,7 @@ def _toolweb_agreement(raw: Path, step: int) -> dict:
 def _ingest_times(raw: Path) -> dict:
     import open3d as o3d
 
-    from ptool.ingest import ingest
+    from ptool.data.ingest import ingest
 
     handle = o3d.geometry.TriangleMesh.create_box(25, 25, 300)
     handle.translate((-12.5, -12.5, 0))
@@ -98,7 +98,7 @@ def _ingest_times(raw: Path) -> dict:
 
 def _artec_segmentation(raw: Path, limit: int | None) -> tuple[dict, dict]:
     from ptool.io import load_cloud
-    from ptool.segmentation import estimate_normals, segment_cloud
+    from ptool.geometry.segmentation import estimate_normals, segment_cloud
 
     rows, best = [], {}
     for path in sorted((raw / "toolartec").glob("*.ply"))[:limit]:
@@ -120,13 +120,13 @@ def _artec_segmentation(raw: Path, limit: int | None) -> tuple[dict, dict]:
 
 def _ptools_per_cloud(raw: Path, artec_best: dict, n_kinect: int | None) -> dict | None:
     try:
-        from ptool.extraction import extract_ptools
+        from ptool.geometry.extraction import extract_ptools
     except ImportError:
         return None
     from ptool.io import Cloud, load_cloud
-    from ptool.kinect import simulate_kinect_scan
-    from ptool.segmentation import segment_cloud
-    from ptool.testsets import SMALLARTEC_TOOLS, artec_masses
+    from ptool.data.kinect import simulate_kinect_scan
+    from ptool.geometry.segmentation import segment_cloud
+    from ptool.data.testsets import SMALLARTEC_TOOLS, artec_masses
 
     masses = artec_masses(raw)
 

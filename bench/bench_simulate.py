@@ -7,8 +7,8 @@ Run from the repository root::
 
 For every task, ``n`` of the authors' ToolWeb training p-tools (seeded sample, the same p-tools
 in every task; the 25-column rows reduced to the paper's 21 numbers, part kinds read from the
-authors' superparaboloid flag, see ``authors_ptools``) are simulated, 3 trials each,
-with ``ptool.batch.simulate_many`` on a local Dask cluster of 2 single-threaded workers.
+authors' superparaboloid flag, see ``ptool.data.authors.training_ptools``) are simulated, 3 trials each,
+with ``ptool.sim.batch.simulate_many`` on a local Dask cluster of 2 single-threaded workers.
 Reported per task: runs per second (wall clock, 2 workers), the projected time of the paper-scale
 75 000 runs (5000 p-tools x 3 trials x 5 tasks), the peak RSS of a worker, and - where the
 authors' runs exist (all but hammering) - the Spearman correlation of our value with theirs over
@@ -23,7 +23,6 @@ reports/bench/simulate.json.
 from __future__ import annotations
 
 import argparse
-import glob
 import json
 import os
 import sys
@@ -33,91 +32,24 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import scipy.io
 from scipy.stats import spearmanr
+
+from ptool.data.authors import cloud_of_rows, training_ptools, training_runs
 
 ROOT = Path(__file__).resolve().parents[1]
 TOOLWEB = Path(os.environ.get("PTOOL_DATASETS_MIRROR", ROOT.parent / "shared" / "datasets")) / "toolweb"
-RAW = {"lifting_pancake": "output_3dwh_training_lifting_pancake.txt",
-       "rolling_dough": "output_3dwh_training_rolling_dough.txt",
-       "cutting_lasagna": "output_3dwh_training_cutting_lasagna.txt",
-       "scooping_grains": "output_scooping.txt"}
-DROP = [7, 8, 16, 17]
-
-
-def parse_raw(path: Path) -> list:
-    """Per p-tool lists of the authors' run outputs (negative = failed run)."""
-    blocks, cur = [], None
-    for line in open(path):
-        s = line.split()
-        if not s:
-            continue
-        if s[0] == "start_trial":
-            cur = []
-        elif s[0] == "end_trial":
-            blocks.append(cur)
-            cur = None
-        elif cur is not None:
-            cur.append(float(s[0]))
-    return blocks
-
-
-def authors(task: str, toolweb: Path = TOOLWEB):
-    """(X (n, 21), Y (n,), failed (n,) bool) of the authors' training runs, or None."""
-    files = glob.glob(str(toolweb / f"{task}_training_data_*.mat"))
-    if not files:
-        return None
-    m = scipy.io.loadmat(files[0])
-    X = np.delete(m["X"], DROP, axis=1)
-    Y = m["Y"].ravel().astype(float)
-    blocks = parse_raw(toolweb / RAW[task])
-    failed = np.array([len(b) > 0 and all(v < 0 for v in b) for b in blocks])
-    return X, Y, failed
-
-
-def authors_ptools() -> pd.DataFrame:
-    """The authors' 1564 training p-tools as a table (v0..v20, grasp_kind, action_kind).
-
-    Part kinds are not stored explicitly, but the second bending column of each part (25-column
-    layout, columns 8 and 17) is 0 or -1, and exactly when it is -1 the part has e2 = 1 and no
-    bending: we read -1 as the authors' superparaboloid flag."""
-    m = scipy.io.loadmat(glob.glob(str(TOOLWEB / "cutting_lasagna_training_data_*.mat"))[0])
-    X25 = m["X"]
-    table = pd.DataFrame(np.delete(X25, DROP, axis=1), columns=[f"v{i}" for i in range(21)])
-    table["grasp_kind"] = np.where(X25[:, 8] == -1, "superparaboloid", "superquadric")
-    table["action_kind"] = np.where(X25[:, 17] == -1, "superparaboloid", "superquadric")
-    return table
-
-
-def cloud_of_rows(toolweb: Path = TOOLWEB) -> np.ndarray:
-    """Name of the ToolWeb cloud each of the authors' 1564 training p-tools comes from."""
-    m = scipy.io.loadmat(str(toolweb / "extracted_ptools_22-Nov-2017.mat"))
-    A = m["all_ptools"]
-    cloud = np.array([""] * len(A), dtype=object)
-    for j in range(m["ptools"].shape[1]):
-        name = str(m["pcl_filenames"][j, 0][0]).replace(".ply", "")
-        P = np.asarray(m["ptools"][0, j])
-        if P.ndim != 2 or P.shape[1] != A.shape[1]:
-            continue
-        for r in P:
-            for h in np.flatnonzero(np.all(np.isclose(A, r, atol=1e-9), axis=1)):
-                if cloud[h] == "":
-                    cloud[h] = name
-    return cloud
-
-
 def label_agreement(task: str, workers: int, seed: int) -> dict | None:
     """Spearman, over ToolWeb tools with a hand label, of the label against the tool's best
     p-tool value: ours (every training p-tool, 1 trial) and the authors' (their Y)."""
     gt = TOOLWEB / f"groundtruth_{task}.csv"
     if not gt.exists():
         return None
-    from ptool.batch import simulate_many
+    from ptool.sim.batch import simulate_many
 
     labels = pd.read_csv(gt, header=None)
     rating = dict(zip(labels[0].str.replace(".ply", "", regex=False), labels[2]))
-    table = authors_ptools()
-    cloud = cloud_of_rows()
+    table = training_ptools(TOOLWEB)
+    cloud = cloud_of_rows(TOOLWEB)
     with tempfile.TemporaryDirectory() as tmp:
         df = simulate_many(table, task, trials=1, out_dir=tmp, chunk_size=50, workers=workers,
                            seed=seed, on_invalid="fail")
@@ -126,7 +58,7 @@ def label_agreement(task: str, workers: int, seed: int) -> dict | None:
     g = np.array([rating[c] for c in tools])
     out = {"n_tools": len(tools), "n_ptools": int(len(df)), "trials": 1,
            "spearman_ours_vs_label": round(float(spearmanr(best[tools].fillna(-1), g).correlation), 3)}
-    ref = authors(task)
+    ref = training_runs(task, TOOLWEB)
     if ref is not None:
         theirs = pd.Series(ref[1]).groupby(cloud).max()
         out["spearman_authors_vs_label"] = round(float(spearmanr(theirs[tools], g).correlation), 3)
@@ -142,10 +74,10 @@ def main(argv=None) -> dict:
     ap.add_argument("--no-labels", action="store_true",
                     help="skip the agreement with ToolWeb's hand labels (all 1564 p-tools)")
     args = ap.parse_args(argv if argv is not None else [])
-    from ptool.batch import simulate_many
-    from ptool.simulate import TASKS
+    from ptool.sim.batch import simulate_many
+    from ptool.sim.run import TASKS
 
-    all_ptools = authors_ptools()
+    all_ptools = training_ptools(TOOLWEB)
     rng = np.random.default_rng(args.seed)
     pick = np.sort(rng.choice(len(all_ptools), size=min(args.n, len(all_ptools)), replace=False))
     table = all_ptools.iloc[pick]
@@ -179,7 +111,7 @@ def main(argv=None) -> dict:
                  "ptools_failed_fraction": round(float(df["value"].isna().mean()), 3),
                  "value_quantiles_10_50_90": [round(float(q), 4) for q in
                                               df["value"].quantile([0.1, 0.5, 0.9])]}
-        ref = authors(task)
+        ref = training_runs(task, TOOLWEB)
         if ref is not None:
             _, Y, afail = ref
             ours_fail = df["value"].isna().to_numpy()

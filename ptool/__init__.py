@@ -1,23 +1,42 @@
 """ptool: learn how a tool affords by simulating 3D models from the web.
 
-A reproduction of Abelha & Guerin (IROS 2017): p-tools (superquadric abstractions of tools),
-task simulations in PyBullet, Gaussian-process task functions, and assessment of new tools.
-"""
-from .errors import PtoolError
-from .io import Cloud, load_cloud
-from .labels import load_labels
-from .tasks import TASKS
-from .superquadric import Superquadric, inside_outside, sample_superquadric, superquadric_mesh
-from .fitting import fit_superquadric
-from .ptools import PTool, render_ptool
-from .extraction import extract_ptools
-from .simulate import simulate
-from .batch import simulate_many
-from .gp import TaskFunction
-from .assess import Assessment, assess
-from .ingest import ingest
+A reproduction of Abelha & Guerin (IROS 2017), one subpackage per part of the paper:
+`ptool.geometry` (superquadrics, fitting, segmentation, p-tools), `ptool.sim` (the task worlds
+in PyBullet), `ptool.learning` (calibration, augmentation, balancing, Gaussian-process task
+functions), `ptool.assessment` (our method and ScW on a new cloud), `ptool.evaluation` (rating
+the test tools, Tables I-III), `ptool.data` (datasets, labels, test sets, ingesting web models),
+`ptool.reporting` (figures, the index page) and `ptool.pipeline` (the notebook runner), over a
+small core (`errors`, `tasks`, `io`, `paths`, `progress`).
 
-__all__ = ["Assessment", "Cloud", "PTool", "PtoolError", "Superquadric", "TASKS",
-           "TaskFunction", "assess", "extract_ptools", "fit_superquadric", "ingest",
-           "inside_outside", "load_cloud", "load_labels", "render_ptool",
-           "sample_superquadric", "simulate", "simulate_many", "superquadric_mesh"]
+The public names below are imported on first use, so ``import ptool`` (or any one
+subpackage) does not load the rest of the package.
+"""
+import importlib
+
+_PUBLIC = {
+    "PtoolError": "ptool.errors", "Cloud": "ptool.io", "load_cloud": "ptool.io",
+    "TASKS": "ptool.tasks", "Task": "ptool.tasks", "get_task": "ptool.tasks",
+    "load_labels": "ptool.data.labels", "ingest": "ptool.data.ingest",
+    "Superquadric": "ptool.geometry.superquadric",
+    "inside_outside": "ptool.geometry.superquadric",
+    "sample_superquadric": "ptool.geometry.superquadric",
+    "superquadric_mesh": "ptool.geometry.superquadric",
+    "fit_superquadric": "ptool.geometry.fitting", "extract_ptools": "ptool.geometry.extraction",
+    "PTool": "ptool.geometry.ptool", "render_ptool": "ptool.geometry.ptool",
+    "simulate": "ptool.sim.run", "simulate_many": "ptool.sim.batch",
+    "TaskFunction": "ptool.learning.gp",
+    "Assessment": "ptool.assessment.assess", "assess": "ptool.assessment.assess",
+}
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str):
+    if name not in _PUBLIC:
+        raise AttributeError(f"module 'ptool' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_PUBLIC[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_PUBLIC))

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import yaml
 
-from .errors import PtoolError
-from .tasks import TASKS
+from ptool.errors import PtoolError
+from ptool.tasks import TASKS
 
 
 class Parser(argparse.ArgumentParser):
@@ -18,7 +18,7 @@ class Parser(argparse.ArgumentParser):
 
 
 def _notebook(args: argparse.Namespace) -> None:
-    from .notebook import run_notebook
+    from ptool.pipeline.runner import run_notebook
 
     parameters = {key: yaml.safe_load(value) for key, value in args.parameter}
     html = run_notebook(args.name, parameters, report_name=args.report_name)
@@ -26,16 +26,14 @@ def _notebook(args: argparse.Namespace) -> None:
 
 
 MESH_SAMPLE_POINTS = 20_000
-GREY, RED, GREEN = (150, 150, 150), (220, 30, 30), (30, 180, 30)
 
 
 def _assess(args: argparse.Namespace) -> None:
     import json
 
-    import numpy as np
-
-    from .assess import assess
-    from .io import load_cloud, sample_surface, save_ply
+    from ptool.assessment.assess import assess
+    from ptool.io import load_cloud, sample_surface, save_ply
+    from ptool.reporting.style import PART_RGB8
 
     cloud = load_cloud(args.cloud)
     if cloud.faces is not None and len(cloud.faces) and len(cloud) < MESH_SAMPLE_POINTS // 4:
@@ -51,8 +49,7 @@ def _assess(args: argparse.Namespace) -> None:
             print(_describe(a))
     if args.out:
         for task, a in results.items():
-            colors = np.tile(np.array(GREY, np.uint8), (len(cloud), 1))
-            colors[a.grasp_indices], colors[a.action_indices] = RED, GREEN
+            colors = PART_RGB8[a.part_labels(len(cloud))]
             out = args.out if len(results) == 1 else args.out.with_name(
                 f"{args.out.stem}_{task}{args.out.suffix}")
             save_ply(type(cloud)(cloud.points, cloud.normals, cloud.faces), out, colors)
@@ -60,11 +57,23 @@ def _assess(args: argparse.Namespace) -> None:
 
 
 def _ingest(args: argparse.Namespace) -> None:
-    from .ingest import ingest, load_priors
+    from ptool.data.ingest import ingest
 
     result = ingest(args.model, args.category, args.out, args.points, args.seed,
-                    load_priors(args.params))
+                    category_sizes(args.params))
     print(result.summary())
+
+
+def category_sizes(params_file: str | Path) -> dict:
+    """``ingest.category_size_m`` of the params file, or the defaults when it has none."""
+    from ptool.data.ingest import DEFAULT_CATEGORY_SIZE_M
+    from ptool.pipeline.params import read_params
+
+    try:
+        section = read_params(params_file).get("ingest") or {}
+    except PtoolError:
+        return dict(DEFAULT_CATEGORY_SIZE_M)
+    return dict(section.get("category_size_m") or DEFAULT_CATEGORY_SIZE_M)
 
 
 def _describe(a) -> str:

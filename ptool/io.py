@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from plyfile import PlyData
 
-from .errors import PtoolError
+from ptool.errors import PtoolError
 
 POINT_FORMATS = (".pcd", ".xyz", ".xyzn", ".pts")
 MESH_FORMATS = (".obj", ".stl", ".off")
@@ -153,19 +153,31 @@ def sample_surface(cloud: Cloud, n: int, seed: int = 0) -> Cloud:
     """
     if cloud.faces is None or len(cloud.faces) == 0:
         raise PtoolError("cannot sample a surface: the mesh has no faces")
-    rng = np.random.default_rng(seed)
     tri = cloud.points[cloud.faces]                         # (k, 3, 3)
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-    if not area.sum() > 0:
+    if not triangle_areas(tri).sum() > 0:
         raise PtoolError("cannot sample a surface: every face has zero area")
+    points, pick = sample_triangles(tri, n, np.random.default_rng(seed))
+    segments = None if cloud.segments is None else cloud.segments[cloud.faces[pick, 0]]
+    return Cloud(points, None, None, segments)
+
+
+def triangle_areas(tri: np.ndarray) -> np.ndarray:
+    """Areas (k,) of triangles (k, 3, 3)."""
+    return 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+
+
+def sample_triangles(tri: np.ndarray, n: int, rng: np.random.Generator) -> tuple:
+    """``n`` points uniformly by area over triangles (k, 3, 3) of positive total area.
+
+    Returns the points (n, 3) and the triangle (n,) each point lies in.
+    """
+    area = triangle_areas(tri)
     pick = rng.choice(len(tri), size=n, p=area / area.sum())
     u, v = rng.random((2, n))
     flip = u + v > 1
     u[flip], v[flip] = 1 - u[flip], 1 - v[flip]
     t = tri[pick]
-    points = t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
-    segments = None if cloud.segments is None else cloud.segments[cloud.faces[pick, 0]]
-    return Cloud(points, None, None, segments)
+    return t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0]), pick
 
 
 def save_ply(cloud: Cloud, path: str | Path, colors: np.ndarray | None = None) -> None:

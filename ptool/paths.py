@@ -13,3 +13,9 @@ def repo_root(start: str | Path | None = None) -> Path:
         if (folder / "dvc.yaml").is_file():
             return folder
     return Path(__file__).resolve().parent.parent
+
+
+def default_models_dir() -> Path:
+    """The repository's ``models/`` folder (trained task models), where `assess` looks by
+    default."""
+    return repo_root() / "models"

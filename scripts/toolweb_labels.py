@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from bench.bench_simulate import authors, cloud_of_rows
-from ptool.calibration import ratings_from_thresholds
-from ptool.labels import load_labels
-from ptool.training import AUTHORS_THRESHOLDS
+from ptool.data.authors import cloud_of_rows, training_runs
+from ptool.data.labels import load_labels
+from ptool.learning.calibration import ratings_from_thresholds
+from ptool.tasks import get_task
 
 ROOT = Path(__file__).resolve().parents[1]
 TASKS = ("rolling_dough", "cutting_lasagna")
@@ -38,11 +38,11 @@ def derived_labels(toolweb: Path) -> pd.DataFrame:
     masses = upstream_masses(toolweb)
     rows = []
     for task in TASKS:
-        runs = authors(task, toolweb)
+        runs = training_runs(task, toolweb)
         if runs is None:
             raise SystemExit(f"{toolweb}: no {task}_training_data_*.mat")
         values = pd.Series(runs[1], index=cloud).drop("", errors="ignore")
-        thresholds = np.asarray(AUTHORS_THRESHOLDS[task])
+        thresholds = np.asarray(get_task(task).authors_thresholds)
         for tool, group in values.groupby(level=0):
             best = float(group.max())
             rating = int(ratings_from_thresholds([best], thresholds)[0])

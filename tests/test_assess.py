@@ -7,10 +7,10 @@ import pytest
 from numpy.testing import assert_allclose
 
 from ptool import PtoolError
-from ptool.assess import assess, candidates, clean_points
-from ptool.gp import TaskFunction
-from ptool.models import TaskModel, load_task_model
-from ptool.ptools import VECTOR_LOWER, VECTOR_UPPER
+from ptool.assessment.assess import assess, candidates, clean_points
+from ptool.learning.gp import TaskFunction
+from ptool.learning.model_files import TaskModel, load_task_model
+from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_UPPER
 
 TASK = "hammering_nail"
 

@@ -3,7 +3,7 @@ import numpy as np
 import pandas as pd
 from numpy.testing import assert_allclose
 
-from ptool.augment import augment, close_pairs
+from ptool.learning.augment import augment, close_pairs
 
 COLUMNS = ["a", "b"]
 

@@ -2,7 +2,7 @@
 share the rest, so the set keeps its size."""
 import numpy as np
 
-from ptool.balance import balanced_quota, balanced_selection, is_balanced
+from ptool.learning.balance import balanced_quota, balanced_selection, is_balanced
 
 
 def test_equal_shares_when_every_rating_has_enough():

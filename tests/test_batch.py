@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ptool.batch import simulate_many
+from ptool.sim.batch import simulate_many
 from sim_tools import FORK, PIN
 
 TESTS = Path(__file__).resolve().parent
@@ -30,7 +30,7 @@ JOB = textwrap.dedent(f"""
     import sys
     sys.path.insert(0, {str(TESTS)!r})
     import numpy as np
-    from ptool.batch import simulate_many
+    from ptool.sim.batch import simulate_many
     from test_batch import ptools
 
     if __name__ == "__main__":

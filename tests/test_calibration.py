@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from ptool.calibration import (
+from ptool.learning.calibration import (
     calibrate_thresholds,
     constant_baseline,
     metric1,

@@ -7,10 +7,10 @@ import pytest
 from plyfile import PlyData, PlyElement
 
 from ptool.cli import main
-from ptool.gp import TaskFunction
+from ptool.learning.gp import TaskFunction
 from ptool.io import Cloud, save_ply
-from ptool.models import TaskModel
-from ptool.ptools import VECTOR_LOWER, VECTOR_UPPER
+from ptool.learning.model_files import TaskModel
+from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_UPPER
 from ptool.tasks import TASKS
 
 

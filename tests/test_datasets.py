@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from ptool import PtoolError
-from ptool.datasets import Dataset, fetch_dataset, git_blob_sha1, read_manifest, resolve_mirror
+from ptool.data.datasets import Dataset, fetch_dataset, git_blob_sha1, read_manifest, resolve_mirror
 
 DATASET = Dataset("fakeweb", "someone/FakeWeb", "0" * 40)
 FILES = {"a_3dwh.ply": b"ply\nformat ascii 1.0\nend_header\n", "labels.csv": b"a,0.1,2\n",

@@ -3,7 +3,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ptool.evaluate import (PAPER_TABLE1, beside_paper, confusion, table1, table2, table3,
+from ptool.evaluation.tables import (PAPER_TABLE1, beside_paper, confusion, table1, table2, table3,
                             with_constant)
 
 

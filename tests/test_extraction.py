@@ -5,11 +5,11 @@ from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
 from ptool.errors import PtoolError
-from ptool.extraction import (REORIENTATIONS, TABLE_COLUMNS, cloud_to_ptool, extract_all,
+from ptool.geometry.extraction import (REORIENTATIONS, TABLE_COLUMNS, cloud_to_ptool, extract_all,
                               extract_ptools)
 from ptool.io import Cloud
-from ptool.ptools import VECTOR_NAMES
-from ptool.superquadric import Superquadric, sample_superquadric
+from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.geometry.superquadric import Superquadric, sample_superquadric
 
 PLACEMENT = (Rotation.random(random_state=1).as_matrix(), np.array([0.5, -0.2, 0.8]))
 HANDLE = Superquadric("superquadric", [0.015, 0.02, 0.1], [0.3, 1.0])

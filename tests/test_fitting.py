@@ -3,9 +3,9 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
-from ptool import fitting
-from ptool.fitting import MIN_HALF_THICKNESS_M, fit_error, fit_superquadric, surface_distance
-from ptool.superquadric import Superquadric, sample_superquadric
+from ptool.geometry import fitting
+from ptool.geometry.fitting import MIN_HALF_THICKNESS_M, fit_error, fit_superquadric, surface_distance
+from ptool.geometry.superquadric import Superquadric, sample_superquadric
 
 
 def noisy_sample(sq, n=1000, noise=0.01, seed=0):

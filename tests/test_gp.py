@@ -1,4 +1,4 @@
-"""ptool.gp.TaskFunction against scikit-learn's exact GP and against finite differences."""
+"""ptool.learning.gp.TaskFunction against scikit-learn's exact GP and against finite differences."""
 
 import pickle
 import warnings
@@ -11,7 +11,7 @@ from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
 from ptool.errors import PtoolError
-from ptool.gp import TaskFunction
+from ptool.learning.gp import TaskFunction
 
 D = 21
 # one BLAS thread: the tests stay quick when the machine is busy (see TaskFunction n_threads)

@@ -4,7 +4,7 @@ import pytest
 
 from ptool.errors import PtoolError
 from ptool.cli import main
-from ptool.ingest import (DEFAULT_CATEGORY_SIZE_M, choose_scale, ingest,
+from ptool.data.ingest import (DEFAULT_CATEGORY_SIZE_M, choose_scale, ingest,
                           resolve_category)
 from ptool.io import Cloud, load_cloud, save_ply
 

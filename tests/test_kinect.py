@@ -4,7 +4,7 @@ import pytest
 
 from ptool.errors import PtoolError
 from ptool.io import Cloud
-from ptool.kinect import depth_sigma, intrinsics, lay_on_table, simulate_kinect_scan
+from ptool.data.kinect import depth_sigma, intrinsics, lay_on_table, simulate_kinect_scan
 
 RADIUS_M = 0.05
 

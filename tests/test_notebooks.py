@@ -6,7 +6,7 @@ import nbformat
 import pytest
 
 from ptool import PtoolError
-from ptool.notebook import run_notebook
+from ptool.pipeline.runner import run_notebook
 
 NOTEBOOKS = sorted((Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
 

@@ -4,11 +4,11 @@ from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
 from ptool.errors import PtoolError
-from ptool.extraction import extract_ptools
+from ptool.geometry.extraction import extract_ptools
 from ptool.io import Cloud, sample_surface
-from ptool.ptools import (VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER, PTool, euler_zyz,
+from ptool.geometry.ptool import (VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER, PTool, euler_zyz,
                           render_ptool, validate_vector)
-from ptool.superquadric import inside_outside
+from ptool.geometry.superquadric import inside_outside
 
 # A hammer-like p-tool: a handle, and a head across its top end.
 HAMMER = np.array([0.012, 0.015, 0.1, 0.4, 1.0, 0.1, 0.0,

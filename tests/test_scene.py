@@ -5,8 +5,8 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from ptool.simulate import TASKS
-from ptool.sim.scene import render_scene, render_scene_image
+from ptool.tasks import TASKS
+from ptool.reporting.scenes import render_scene, render_scene_image
 from sim_tools import HAMMER
 
 

@@ -2,7 +2,7 @@
 import numpy as np
 from numpy.testing import assert_allclose
 
-from ptool.scw import BINS, ScW, part_signature, tool_descriptors
+from ptool.assessment.scw import BINS, ScW, part_signature, tool_descriptors
 
 
 def sphere(n=800, seed=0, radius=0.05):

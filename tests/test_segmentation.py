@@ -4,7 +4,7 @@ import pytest
 from sklearn.metrics import adjusted_rand_score
 
 from ptool.errors import PtoolError
-from ptool.segmentation import (estimate_normals, segment_cloud, supervoxels,
+from ptool.geometry.segmentation import (estimate_normals, segment_cloud, supervoxels,
                                 voxel_downsample)
 
 HANDLE_TOP_M = 0.25

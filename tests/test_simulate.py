@@ -4,8 +4,10 @@ import pandas as pd
 import pytest
 
 from ptool.errors import PtoolError
-from ptool.simulate import TASKS, simulate, simulate_run
-from ptool.batch import simulate_many
+from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.sim.run import simulate, simulate_run
+from ptool.tasks import TASKS
+from ptool.sim.batch import simulate_many
 from ptool.sim import world
 from sim_tools import (BLADE, BOTTLE, BOWL, FLAT, FORK, HAMMER, MUG, PIN, SPATULA, STICK)
 
@@ -47,8 +49,8 @@ def test_same_seed_same_value_and_trials_differ():
     (np.zeros(20), "21 numbers"),
     (np.r_[HAMMER, 0, 0, 0, 0], "25 numbers"),
     (np.where(np.arange(21) == 3, np.nan, HAMMER), "NaN"),
-    (np.where(np.arange(21) == 20, 5.0, HAMMER), "number 20"),
-    (np.where(np.arange(21) == 0, -0.1, HAMMER), "number 0"),
+    (np.where(np.arange(21) == 20, 5.0, HAMMER), "mass_kg = 5 is outside"),
+    (np.where(np.arange(21) == 0, -0.1, HAMMER), "grasp_a1_m = -0.1 is outside"),
     ("not a p-tool", "21 numbers"),
 ])
 def test_malformed_or_out_of_range_refused(bad, msg):
@@ -120,7 +122,7 @@ def test_batch_refuses_invalid_or_records_it(tmp_path):
 
 
 def test_batch_matches_simulate_and_keeps_labels(tmp_path):
-    table = pd.DataFrame([HAMMER, STICK], columns=[f"v{i}" for i in range(21)],
+    table = pd.DataFrame([HAMMER, STICK], columns=list(VECTOR_NAMES),
                          index=pd.Index(["hammer", "stick"], name="name"))
     table["grasp_kind"] = "superquadric"
     table["action_kind"] = "superquadric"
@@ -137,7 +139,7 @@ def test_batch_matches_simulate_and_keeps_labels(tmp_path):
 
 
 def test_ptool_object_same_as_its_vector():
-    from ptool.ptools import PTool
+    from ptool.geometry.ptool import PTool
 
     obj = PTool.from_vector(HAMMER)
     np.testing.assert_allclose(simulate(obj, "hammering_nail", trials=1).values,

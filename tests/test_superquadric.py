@@ -4,7 +4,7 @@ from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
 from ptool.errors import PtoolError
-from ptool.superquadric import Superquadric, inside_outside, sample_superquadric, superquadric_mesh
+from ptool.geometry.superquadric import Superquadric, inside_outside, sample_superquadric, superquadric_mesh
 
 PLACED = dict(rotation=Rotation.from_euler("xyz", [0.3, -0.7, 1.1]).as_matrix(),
               center=np.array([0.4, -0.1, 0.9]))

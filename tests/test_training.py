@@ -3,9 +3,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ptool.gp import TaskFunction
-from ptool.ptools import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
-from ptool.training import (balanced_set, calibrate, ptool_keys, simulate_reusing, task_model,
+from ptool.learning.gp import TaskFunction
+from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
+from ptool.learning.stage import (balanced_set, calibrate, ptool_keys, simulate_reusing, task_model,
                             training_values)
 
 

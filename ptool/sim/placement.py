@@ -1,7 +1,8 @@
 """Place any p-tool in a task world by one generic rule per task.
 
-Task frames (docs/REFERENCE.md): for each task, the direction the action part faces and the
-direction from the grasp centre to the action centre, in the world.  We read "the direction the
+Task frames (`ptool.tasks.Task`'s ``faces`` and ``direction``, from docs/REFERENCE.md): for each
+task, the direction the action part faces and the direction from the grasp centre to the action
+centre, in the world.  We read "the direction the
 action part faces" as the action part's own +z axis (its long axis; for a superparaboloid bowl,
 the direction its opening faces).  The p-tool (canonical frame) is rotated so that its grasp ->
 action direction maps exactly onto the task's, and its action axis as close as possible onto the
@@ -14,21 +15,15 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .tool_body import ToolGeometry
+from ptool.tasks import get_task
 
-TASK_FRAMES = {
-    # task: (action faces, grasp centre -> action centre)
-    "hammering_nail": ((1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-    "lifting_pancake": ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0)),
-    "rolling_dough": ((0.0, 1.0, 0.0), (1 / np.sqrt(2), 0.0, -1 / np.sqrt(2))),
-    "cutting_lasagna": ((0.0, 1.0, 0.0), (0.0, 0.0, -1.0)),
-    "scooping_grains": ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0)),
-}
+from .tool_body import ToolGeometry
 
 
 def task_rotation(geom: ToolGeometry, task: str) -> np.ndarray:
     """Rotation (3, 3) from the p-tool's canonical frame to the task's world frame."""
-    faces, direction = (np.asarray(x, float) for x in TASK_FRAMES[task])
+    frame = get_task(task)
+    faces, direction = np.asarray(frame.faces, float), np.asarray(frame.direction, float)
     c = geom.action_center
     d = c / np.linalg.norm(c) if np.linalg.norm(c) > 1e-6 else np.array([0.0, 0.0, 1.0])
     f = geom.action_axis
@@ -51,8 +46,3 @@ def jitter_rotation(rng: np.random.Generator, deg: float) -> np.ndarray:
 def support(points: np.ndarray, direction) -> float:
     """Largest extent of ``points`` (n, 3) along ``direction``."""
     return float(np.max(points @ np.asarray(direction, float)))
-
-
-def placed_points(geom: ToolGeometry, rot: np.ndarray, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """All tool vertices rotated by ``rot`` (canonical -> world) and shifted by ``offset``."""
-    return geom.vertices @ rot.T + np.asarray(offset, float)

@@ -166,12 +166,6 @@ def _hull_indices(pts):
     return tri.reshape(-1).tolist()
 
 
-def tool_link_states(c, rig: Rig) -> np.ndarray:
-    """(n_pieces, 3) world positions of the tool pieces' centres."""
-    st = c.getLinkStates(rig.body, rig.tool_links)
-    return np.array([s[0] for s in st])
-
-
 def in_contact(c, a: int, b: int) -> bool:
     return len(c.getContactPoints(bodyA=a, bodyB=b)) > 0
 
@@ -201,6 +195,3 @@ def check_finite(positions, limit_m: float = 5.0) -> None:
     if not np.all(np.isfinite(a)) or np.any(np.abs(a) > limit_m):
         raise Unstable("unstable physics: a body left the world or became NaN")
 
-
-def joint_positions(c, body, joints) -> np.ndarray:
-    return np.array([s[0] for s in c.getJointStates(body, joints)])

@@ -1,0 +1,143 @@
+"""Ratings of test tools by every method: ours (`assess`), ScW, and the constant rating.
+
+Test tools are assessed as a robot would meet them: from the scan alone (the authors'
+segmentation in the PLY is ignored unless ``use_given_segments``), with their labelled mass.
+ScW is trained and calibrated on ToolWeb only, from the authors' segments; on test tools it
+gets the best automatic segmentation, as the original gets CPC segments.
+"""
+import hashlib
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ptool.assessment.assess import candidates, choose, clean_points
+from ptool.learning.calibration import calibrate_thresholds, constant_baseline, ratings_from_thresholds
+from ptool.errors import PtoolError
+from ptool.io import Cloud, load_cloud
+from ptool.learning.model_files import load_task_model
+from ptool.assessment.scw import ScW, tool_descriptors
+from ptool.geometry.segmentation import segment_cloud
+
+POSE_COLUMNS = ("grasp_center_m", "grasp_axis", "action_center_m", "action_direction",
+                "quaternion_xyzw")
+DISPLAY_POINTS = 1500
+
+
+def display_indices(n: int) -> np.ndarray:
+    """The (seeded) subset of a cloud's n points shown in figures."""
+    return np.sort(np.random.default_rng(0).choice(n, min(n, DISPLAY_POINTS), replace=False))
+
+
+def content_keys(index: pd.DataFrame) -> list[str]:
+    """A key per test tool that is equal for the same scan and mass (SmallArtec's clouds are
+    copies of ToolArtec's), so each distinct cloud is processed once."""
+    return [f"{hashlib.sha1(Path(r.path).read_bytes()).hexdigest()}|{r.mass_kg}"
+            for r in index.itertuples()]
+
+
+def constant_ratings(toolweb_labels: pd.DataFrame) -> dict[str, int]:
+    """Per task, the single rating with the best Metric 1 on ToolWeb's labels."""
+    return {task: max((1, 2, 3, 4), key=lambda r: constant_baseline(group.rating, r))
+            for task, group in toolweb_labels.groupby("task")}
+
+
+def scw_descriptors(cloud, segments=None, seed: int = 0, name: str = "cloud") -> np.ndarray:
+    """ScW descriptors of a cloud: its given segments, else its best automatic segmentation."""
+    points, _ = clean_points(cloud.points, name)
+    if segments is None:
+        segments = segment_cloud(points, cloud.normals, seed=seed)[0].labels
+    return tool_descriptors(points, np.asarray(segments), normals=cloud.normals, seed=seed)
+
+
+def describe_test_tools(index: pd.DataFrame, seed: int) -> tuple[dict, list[str]]:
+    """ScW descriptors of every test tool keyed (dataset, tool), and the errors of the tools
+    that could not be described (ScW rates those 1, as ours)."""
+    descriptors, errors, done = {}, [], {}
+    for key, r in zip(content_keys(index), index.itertuples()):
+        try:
+            if key not in done:
+                done[key] = scw_descriptors(load_cloud(r.path), None, seed, r.tool)
+            descriptors[r.dataset, r.tool] = done[key]
+        except PtoolError as exc:
+            errors.append(f"{r.dataset}/{r.tool}: {exc}")
+    return descriptors, errors
+
+
+def train_scw(descriptors: dict[str, np.ndarray], labels: pd.DataFrame, n_ideal: int,
+              nu: float, steps: int = 100) -> tuple[ScW, tuple]:
+    """One task's ScW model from ToolWeb: an SVM on up to ``n_ideal`` tools rated 4 (first by
+    name), and thresholds calibrated on every labelled tool's score."""
+    rated = labels.set_index("tool")["rating"]
+    tools = sorted(set(descriptors) & set(rated.index))
+    ideal = [t for t in tools if rated[t] == 4][:n_ideal]
+    if not ideal:
+        raise PtoolError("ScW needs at least one ToolWeb tool rated 4 for the task")
+    model = ScW(nu=nu).fit([descriptors[t] for t in ideal])
+    scores = {t: [model.score(descriptors[t])] for t in tools}
+    cal = calibrate_thresholds(scores, {t: int(rated[t]) for t in tools}, steps=steps)
+    return model, cal.thresholds
+
+
+def _assess_one(item: tuple) -> list[dict]:
+    """Our rating and pose for every task of one test tool (runs in a worker process)."""
+    dataset, tool, path, mass_kg, tasks, models_dir, use_given, seed = item
+    rows = []
+    try:
+        cloud = load_cloud(path)
+        segments = cloud.segments if use_given else None
+        models = {task: load_task_model(task, models_dir) for task in tasks}
+        cands = candidates(Cloud(cloud.points, cloud.normals), mass_kg, segments, seed, name=tool)
+        shown = display_indices(len(cloud))
+        for task in tasks:
+            a = choose(cands, models[task])
+            d = a.to_dict()
+            parts = a.part_labels(len(cloud))[shown]
+            rows.append({"dataset": dataset, "tool": tool, "task": task, "ours": a.rating,
+                         "value": a.value, "std": a.std, "candidates": a.candidates,
+                         "grasp_points": len(a.grasp_indices), "action_points": len(a.action_indices),
+                         **{c: d[c] for c in POSE_COLUMNS}, "parts_shown": parts.tolist(),
+                         "error": ""})
+    except PtoolError as exc:
+        rows = [{"dataset": dataset, "tool": tool, "task": t, "ours": 1, "error": str(exc)}
+                for t in tasks]
+    return rows
+
+
+def assess_test_tools(index: pd.DataFrame, tasks: tuple, models_dir, use_given_segments: bool,
+                      seed: int, workers: int = 2) -> pd.DataFrame:
+    """Our predictions for every test tool: ``index`` rows of dataset, tool, path, mass_kg.
+
+    A tool that cannot be assessed gets rating 1 (the robot would not pick it) and its error;
+    missing or broken models stop the run first.
+    """
+    for task in tasks:
+        load_task_model(task, models_dir)
+    keys = content_keys(index)
+    first = {key: r for key, r in zip(keys, index.itertuples())}     # one row per distinct cloud
+    items = [(r.dataset, r.tool, r.path, r.mass_kg, tuple(tasks), str(models_dir),
+              use_given_segments, seed) for r in first.values()]
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            results = list(pool.map(_assess_one, items))
+    else:
+        results = [_assess_one(item) for item in items]
+    by_key = dict(zip(first, results))
+    rows = [row | {"dataset": r.dataset, "tool": r.tool}
+            for key, r in zip(keys, index.itertuples()) for row in by_key[key]]
+    return pd.DataFrame(rows)
+
+
+def scw_ratings(index: pd.DataFrame, test_descriptors: dict, models: dict[str, tuple]) -> pd.DataFrame:
+    """ScW ratings of every test tool in ``index`` (rating 1 where it has no descriptor);
+    ``models`` task -> (ScW, thresholds)."""
+    rows = [{"dataset": r.dataset, "tool": r.tool, "task": task, "scw_score": np.nan, "scw": 1}
+            for r in index.itertuples() if (r.dataset, r.tool) not in test_descriptors
+            for task in models]
+    for key, desc in test_descriptors.items():
+        for task, (model, thresholds) in models.items():
+            score = model.score(desc)
+            rows.append({"dataset": key[0], "tool": key[1], "task": task, "scw_score": score,
+                         "scw": int(ratings_from_thresholds([score], thresholds)[0])})
+    return pd.DataFrame(rows)

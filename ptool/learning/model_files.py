@@ -1,0 +1,67 @@
+"""A trained task model on disk: ``models/<task>.npz`` (the GP) + ``models/<task>.json``.
+
+The JSON holds the calibrated thresholds that turn a predicted value into a rating 1-4 and the
+task's ideal p-tool (the training p-tool with the highest simulated value), with its part
+kinds. Neither file can run code when loaded.
+"""
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ptool.learning.calibration import ratings_from_thresholds
+from ptool.errors import PtoolError
+from ptool.learning.gp import TaskFunction
+
+
+@dataclass(frozen=True, eq=False)
+class TaskModel:
+    """Everything needed to rate p-tools for one task."""
+
+    task: str
+    gp: TaskFunction
+    thresholds: tuple[float, float, float]
+    ideal_vector: np.ndarray            # (21,)
+    ideal_kinds: tuple[str, str]        # (grasp kind, action kind)
+
+    def predict(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Predicted values, their standard deviations and ratings for p-tools X (m, 21)."""
+        value, std = self.gp.predict(X, return_std=True)
+        return value, std, ratings_from_thresholds(value, self.thresholds)
+
+    def save(self, folder: str | Path) -> None:
+        """Write ``<folder>/<task>.npz`` and ``<folder>/<task>.json``."""
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        self.gp.save(folder / f"{self.task}.npz")
+        meta = {"task": self.task, "thresholds": [float(t) for t in self.thresholds],
+                "ideal_vector": [float(v) for v in self.ideal_vector],
+                "ideal_kinds": list(self.ideal_kinds)}
+        (folder / f"{self.task}.json").write_text(json.dumps(meta, indent=1) + "\n")
+
+
+def load_task_model(task: str, folder: str | Path) -> TaskModel:
+    """Read the model pair of ``task`` from ``folder``; `PtoolError` names the file and the
+    problem."""
+    folder = Path(folder)
+    meta_path = folder / f"{task}.json"
+    if not meta_path.is_file():
+        raise PtoolError(f"{meta_path}: no model for task '{task}'; run the pipeline "
+                         "(make repro) or pass the models folder")
+    try:
+        meta = json.loads(meta_path.read_text())
+        thresholds = tuple(float(t) for t in meta["thresholds"])
+        ideal = np.asarray(meta["ideal_vector"], dtype=np.float64)
+        kinds = tuple(str(k) for k in meta["ideal_kinds"])
+    except (ValueError, KeyError, TypeError) as exc:
+        raise PtoolError(f"{meta_path}: corrupted model file ({exc}); re-run the learning "
+                         "stage") from exc
+    if len(thresholds) != 3 or not np.all(np.diff(thresholds) >= 0) or ideal.shape != (21,) \
+            or len(kinds) != 2:
+        raise PtoolError(f"{meta_path}: corrupted model file (thresholds, ideal p-tool or "
+                         "kinds malformed); re-run the learning stage")
+    gp = TaskFunction.load(folder / f"{task}.npz")
+    if gp.n_features_in_ != 21:
+        raise PtoolError(f"{folder / f'{task}.npz'}: expects {gp.n_features_in_} inputs, not 21")
+    return TaskModel(task, gp, thresholds, ideal, kinds)

@@ -1,0 +1,123 @@
+"""Learning one task: calibrate thresholds, train a first task function, balance, retrain.
+
+The steps of the learning stage (paper, Sections IV-B/C), each a small function over tables
+with the 21 vector columns `VECTOR_NAMES` plus ``grasp_kind`` and ``action_kind``.
+Simulation results come from `ptool.sim.batch.simulate_many` (one row per p-tool, ``value`` the
+mean of its valid runs, NaN when every run failed).
+
+A p-tool whose every run failed (the tool never touched the target, got stuck or timed out)
+is a tool that cannot do the task: it trains the task function with the task's lowest value,
+``FAILED_VALUE`` = 0 (every score formula is bounded below by 0), as in the authors' own
+training files (failed p-tools have Y = 0). Keeping them teaches the model where tools fail,
+which the lifting task (60 % failures in the authors' runs) needs.
+"""
+import hashlib
+
+import numpy as np
+import pandas as pd
+from scipy.stats import spearmanr
+
+from ptool.learning.balance import balanced_selection
+from ptool.sim.batch import simulate_many
+from ptool.learning.calibration import Calibration, calibrate_thresholds, ratings_from_thresholds
+from ptool.learning.gp import TaskFunction
+from ptool.learning.model_files import TaskModel
+from ptool.geometry.ptool import VECTOR_NAMES
+
+KINDS = ["grasp_kind", "action_kind"]
+FAILED_VALUE = 0.0
+
+
+def ptool_keys(table: pd.DataFrame) -> pd.Series:
+    """A stable key per p-tool (its kinds and its vector to 1e-9), to reuse simulation runs."""
+    rounded = np.round(table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64), 9) + 0.0  # no -0.0
+    text = table[KINDS].astype(str).agg("|".join, axis=1)
+    return pd.Series([hashlib.sha1(f"{k}|{v.tobytes().hex()}".encode()).hexdigest()
+                      for k, v in zip(text, rounded)], index=table.index)
+
+
+def training_values(sim: pd.DataFrame) -> np.ndarray:
+    """Training targets from simulation rows: the mean value, `FAILED_VALUE` when all failed."""
+    return sim["value"].fillna(FAILED_VALUE).to_numpy(dtype=np.float64)
+
+
+def calibrate(ptools: pd.DataFrame, sim: pd.DataFrame, labels: pd.DataFrame,
+              steps: int = 100) -> tuple[Calibration, np.ndarray]:
+    """Thresholds from ToolWeb: each labelled tool's best p-tool value against its rating.
+
+    ``ptools`` has a ``cloud`` column (the tool name), ``sim`` the matching ``value`` rows and
+    ``labels`` the tool -> rating rows of one task (``tool``, ``rating``). Returns the
+    calibration and the ratings (n_tools,) in the order of ``Calibration.best_values``.
+    """
+    ptools = ptools.loc[ptools.index.intersection(sim.index)]
+    values = ptools.assign(value=training_values(sim.loc[ptools.index]))
+    by_tool = {tool: group["value"].to_numpy() for tool, group in values.groupby("cloud")}
+    rated = labels.set_index("tool")["rating"]
+    common = sorted(set(by_tool) & set(rated.index))
+    truth = np.array([int(rated[t]) for t in common])
+    return calibrate_thresholds({t: by_tool[t] for t in common}, dict(zip(common, truth)),
+                                steps=steps), truth
+
+
+def simulate_reusing(table: pd.DataFrame, task: str, done: list[pd.DataFrame],
+                     out_dir, **simulate_kw) -> pd.DataFrame:
+    """Simulation rows for ``table``, reusing rows of ``done`` tables (each with a ``key``
+    column) for p-tools already simulated; only the rest are run."""
+    keys = ptool_keys(table)
+    known = pd.concat(done).drop_duplicates("key").set_index("key") if done else pd.DataFrame()
+    todo = table[~keys.isin(known.index)]
+    fresh = simulate_many(todo, task, out_dir=out_dir, **simulate_kw) if len(todo) else None
+    rows = []
+    for label, key in keys.items():
+        if key in known.index:
+            rows.append(known.loc[key].to_dict())
+        else:
+            rows.append(fresh.loc[label].to_dict())
+    result = pd.DataFrame(rows, index=table.index)
+    result["key"] = keys
+    return result
+
+
+def fit_task_function(table: pd.DataFrame, sim: pd.DataFrame, **gp_params) -> TaskFunction:
+    """An exact GP from p-tools to simulated values."""
+    X = table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
+    return TaskFunction(**gp_params).fit(X, training_values(sim.loc[table.index]))
+
+
+def balanced_set(first: pd.DataFrame, first_sim: pd.DataFrame, pool: pd.DataFrame,
+                 model: TaskFunction, thresholds, target: int,
+                 seed: int) -> tuple[pd.DataFrame, np.ndarray]:
+    """A balanced training set drawn from the first set (rated by their simulated values,
+    taken first within each rating: their ratings are known and their runs done) and the pool
+    (rated by the first task function); returns the rows and their ratings."""
+    first_ratings = ratings_from_thresholds(training_values(first_sim.loc[first.index]), thresholds)
+    pool_ratings = ratings_from_thresholds(
+        model.predict(pool[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)), thresholds)
+    candidates = pd.concat([first[KINDS + list(VECTOR_NAMES)], pool[KINDS + list(VECTOR_NAMES)]],
+                           ignore_index=True)
+    ratings = np.concatenate([first_ratings, pool_ratings])
+    simulated = np.arange(len(ratings)) < len(first)
+    chosen = balanced_selection(ratings, target, seed, preferred=simulated)
+    return candidates.iloc[chosen].reset_index(drop=True), ratings[chosen]
+
+
+def task_model(task: str, gp: TaskFunction, thresholds, table: pd.DataFrame,
+               sim: pd.DataFrame) -> TaskModel:
+    """The model to save: the GP, its thresholds and the best simulated training p-tool."""
+    best = table.iloc[int(np.argmax(training_values(sim.loc[table.index])))]
+    return TaskModel(task, gp, tuple(float(t) for t in thresholds),
+                     best[list(VECTOR_NAMES)].to_numpy(dtype=np.float64),
+                     (str(best.grasp_kind), str(best.action_kind)))
+
+
+def toolweb_fit(gp: TaskFunction, ptools: pd.DataFrame, sim: pd.DataFrame, thresholds) -> dict:
+    """How the task function predicts the ToolWeb p-tools' own simulated values: RMSE (task
+    units), Spearman correlation and the share of p-tools given their simulated rating."""
+    held = ptools.loc[ptools.index.intersection(sim.index)]
+    truth = training_values(sim.loc[held.index])
+    pred = gp.predict(held[list(VECTOR_NAMES)].to_numpy())
+    return {"rmse": float(np.sqrt(np.mean((pred - truth) ** 2))),
+            "spearman": float(np.nan_to_num(spearmanr(pred, truth).statistic)),
+            "rating_agreement": float(np.mean(ratings_from_thresholds(pred, thresholds)
+                                              == ratings_from_thresholds(truth, thresholds)))}
+

@@ -1,0 +1,97 @@
+"""Each dvc.yaml stage declares the ptool code it runs, and nothing forces a stage to re-run
+for code it does not use."""
+import ast
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ptool.tasks import REGISTRY
+
+ROOT = Path(__file__).resolve().parent.parent
+RUNNER = "ptool.pipeline.runner"     # every stage's command runs its notebook through it
+
+
+def module_file(name: str) -> Path | None:
+    """The source file of module ``name`` in this repository, or None."""
+    base = ROOT.joinpath(*name.split("."))
+    for path in (base.with_suffix(".py"), base / "__init__.py"):
+        if path.is_file():
+            return path
+    return None
+
+
+def imported(source: str, package: str) -> set[str]:
+    """ptool modules named by the imports anywhere in ``source`` (functions included)."""
+    names = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1]
+                                + ([base] if base else []))
+            names.add(base)
+            names |= {f"{base}.{a.name}" for a in node.names}  # `from ptool.data import labels`
+    return {n for n in names if n.split(".")[0] == "ptool" and module_file(n)}
+
+
+def closure(roots: set[str]) -> set[Path]:
+    """Files of every module imported, directly or not, by ``roots``, with their packages'
+    __init__ files; running a simulation imports every task's world module."""
+    seen, todo = set(), set(roots)
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        parts = name.split(".")
+        todo |= {".".join(parts[:k]) for k in range(1, len(parts))}
+        path = module_file(name)
+        package = name if path.name == "__init__.py" else ".".join(parts[:-1])
+        todo |= imported(path.read_text(), package)
+        if name == "ptool.sim.run":
+            todo |= {task.world for task in REGISTRY.values()}
+    return {module_file(n).relative_to(ROOT) for n in seen}
+
+
+def notebook_modules(notebook: Path) -> set[str]:
+    cells = json.loads(notebook.read_text())["cells"]
+    code = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
+    return imported(code, "")
+
+
+def stages() -> dict[str, dict]:
+    pipeline = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    return {name: stage.get("do", stage) for name, stage in pipeline["stages"].items()}
+
+
+@pytest.mark.parametrize("name", sorted(stages()))
+def test_declared_code_covers_every_module_the_stage_runs(name):
+    stage = stages()[name]
+    notebook = ROOT / next(d for d in stage["deps"] if d.endswith(".ipynb"))
+    needed = closure(notebook_modules(notebook) | {RUNNER})
+    declared = [Path(d) for d in stage["deps"] if d.startswith("ptool")
+                and (d.endswith(".py") or any((ROOT / d).rglob("*.py")))]  # not package data
+    missing = sorted(str(f) for f in needed
+                     if not any(f == d or d in f.parents for d in declared))
+    assert not missing, f"stage {name} runs code it does not declare: {missing}"
+    unused = sorted(str(d) for d in declared
+                    if not any(f == d or d in f.parents for f in needed))
+    assert not unused, f"stage {name} declares code it never runs: {unused}"
+
+
+def test_a_change_to_learning_code_reaches_only_learning_and_evaluation():
+    touched = {name for name, stage in stages().items()
+               if any(Path(d) == Path("ptool/learning/gp.py") or Path(d) in
+                      Path("ptool/learning/gp.py").parents for d in stage["deps"])}
+    assert touched == {"learning", "evaluate"}
+
+
+def test_a_change_to_calibration_reaches_no_simulation():
+    calibration = Path("ptool/learning/calibration.py")
+    for name in ("simulate", "datasets", "ptools", "testsets", "augment"):
+        assert not any(Path(d) == calibration or Path(d) in calibration.parents
+                       for d in stages()[name]["deps"]), name
