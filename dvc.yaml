@@ -90,6 +90,8 @@ stages:
         - ptool/progress.py
         - ptool/reporting/__init__.py
         - ptool/reporting/scenes.py
+        - ptool/reporting/sim_figures.py
+        - ptool/reporting/style.py
         - ptool/sim
         - ptool/tasks.py
       params:
@@ -150,6 +152,9 @@ stages:
       - ptool/pipeline/__init__.py
       - ptool/pipeline/params.py
       - ptool/pipeline/runner.py
+      - ptool/reporting/__init__.py
+      - ptool/reporting/augment_figures.py
+      - ptool/reporting/style.py
     params:
       - augment
     outs:

@@ -19,7 +19,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PROFILES = {"smoke": ROOT / "tests" / "params.smoke.yaml", "quick": ROOT / "bench" / "params.quick.yaml"}
 PAPER_TIMES = ROOT / "reports" / "bench" / "stages" / "paper"
-KEPT = ("reports/tables", "reports/metrics.json", "reports/learning", "reports/html")
+KEPT = ("reports/tables", "reports/metrics", "reports/learning", "reports/html")
 
 
 def collect(folder: Path) -> dict:

@@ -18,7 +18,7 @@ import pandas as pd
 import pytest
 
 pytestmark = pytest.mark.e2e
-COMPARED = ("reports/tables/*", "reports/metrics.json", "reports/html/*", "reports/notebooks/*",
+COMPARED = ("reports/tables/*", "reports/metrics/*", "reports/html/*", "reports/notebooks/*",
             "reports/learning/*", "data/sim/*.parquet", "data/ptools/*", "data/testsets/**/*",
             "data/learning/*/balanced.parquet")
 
@@ -115,7 +115,7 @@ def test_tables_have_every_method_and_dataset(smoke_run, env):
     assert (smoke_run / "reports/html/index.html").read_text().count("Table I") >= 1
     status = subprocess.run(["dvc", "metrics", "show"], cwd=smoke_run, env=env,
                             capture_output=True, text=True)
-    assert status.returncode == 0 and "table1" in status.stdout
+    assert status.returncode == 0 and "toolartec" in status.stdout and "ours" in status.stdout
 
 
 def test_interrupted_run_resumes_without_redoing_finished_runs(resumed_run):

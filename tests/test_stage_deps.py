@@ -1,66 +1,31 @@
 """Each dvc.yaml stage declares the ptool code it runs, and nothing forces a stage to re-run
 for code it does not use."""
-import ast
 import json
 from pathlib import Path
 
 import pytest
 import yaml
 
+from ptool.sources import imported_modules, module_sources
 from ptool.tasks import REGISTRY
 
 ROOT = Path(__file__).resolve().parent.parent
 RUNNER = "ptool.pipeline.runner"     # every stage's command runs its notebook through it
 
 
-def module_file(name: str) -> Path | None:
-    """The source file of module ``name`` in this repository, or None."""
-    base = ROOT.joinpath(*name.split("."))
-    for path in (base.with_suffix(".py"), base / "__init__.py"):
-        if path.is_file():
-            return path
-    return None
-
-
-def imported(source: str, package: str) -> set[str]:
-    """ptool modules named by the imports anywhere in ``source`` (functions included)."""
-    names = set()
-    for node in ast.walk(ast.parse(source)):
-        if isinstance(node, ast.Import):
-            names |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1]
-                                + ([base] if base else []))
-            names.add(base)
-            names |= {f"{base}.{a.name}" for a in node.names}  # `from ptool.data import labels`
-    return {n for n in names if n.split(".")[0] == "ptool" and module_file(n)}
-
-
 def closure(roots: set[str]) -> set[Path]:
-    """Files of every module imported, directly or not, by ``roots``, with their packages'
-    __init__ files; running a simulation imports every task's world module."""
-    seen, todo = set(), set(roots)
-    while todo:
-        name = todo.pop()
-        if name in seen:
-            continue
-        seen.add(name)
-        parts = name.split(".")
-        todo |= {".".join(parts[:k]) for k in range(1, len(parts))}
-        path = module_file(name)
-        package = name if path.name == "__init__.py" else ".".join(parts[:-1])
-        todo |= imported(path.read_text(), package)
-        if name == "ptool.sim.run":
-            todo |= {task.world for task in REGISTRY.values()}
-    return {module_file(n).relative_to(ROOT) for n in seen}
+    """Files (relative to the repository) of every module ``roots`` run; running a
+    simulation imports every task's world module by name."""
+    roots = set(roots)
+    if "ptool.sim.run" in module_sources(roots):
+        roots |= {task.world for task in REGISTRY.values()}
+    return {path.resolve().relative_to(ROOT) for path in module_sources(roots).values()}
 
 
 def notebook_modules(notebook: Path) -> set[str]:
     cells = json.loads(notebook.read_text())["cells"]
     code = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
-    return imported(code, "")
+    return imported_modules(code, "")
 
 
 def stages() -> dict[str, dict]:

@@ -34,27 +34,24 @@ class ToolGeometry:
     ----------
     pieces : list of (m_i, 3) float64 arrays, vertices of each convex piece, m.
     piece_part : list of str, "grasp" or "action" for each piece.
-    masses : (n_pieces,) float64, kg (sum = p-tool mass).
-    grasp, action : Superquadric, the parts placed in the canonical frame.
-    mass_kg : float.
+    masses : (n_pieces,) float64, kg (sum = the p-tool's mass).
+    ptool : PTool, the p-tool the pieces are made of.
+    vertices : (sum m_i, 3) float64, every piece's vertices stacked, m.
     """
 
     pieces: list
     piece_part: list
     masses: np.ndarray
-    grasp: Superquadric
-    action: Superquadric
-    mass_kg: float
-    vertices: np.ndarray = field(repr=False, default=None)  # all vertices stacked
+    ptool: PTool
+    vertices: np.ndarray = field(repr=False, default=None)
 
     @property
     def action_center(self) -> np.ndarray:
-        return np.asarray(self.action.center, float)
+        return self.ptool.action_center
 
     @property
     def action_axis(self) -> np.ndarray:
-        """Direction the action part faces: its local +z axis, in the canonical frame."""
-        return np.asarray(self.action.rotation, float)[:, 2]
+        return self.ptool.action_axis
 
 
 # --------------------------------------------------------------------------- input
@@ -139,4 +136,4 @@ def tool_geometry(ptool, grasp_kind="superquadric", action_kind="superquadric",
             owner.append(name)
     vols = np.array([max(_hull_volume(pc), 1e-12) for pc in pieces])
     masses = pt.mass_kg * vols / vols.sum()
-    return ToolGeometry(pieces, owner, masses, pt.grasp, pt.action, pt.mass_kg, np.vstack(pieces))
+    return ToolGeometry(pieces, owner, masses, pt, np.vstack(pieces))
