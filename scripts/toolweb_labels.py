@@ -1,5 +1,7 @@
-"""Write data/labels/toolweb_rolling_cutting.csv: ToolWeb ratings for rolling dough and cutting
-lasagne, the two tasks ToolWeb ships no labels for, from ToolWeb alone.
+"""Write data/labels/gazebo/toolweb_rolling_cutting.csv: ToolWeb ratings for rolling dough and
+cutting lasagne, the two tasks ToolWeb ships no labels for, as the authors' simulator gives
+them, and print how they agree with the hand labels (data/labels/toolweb_rolling_cutting_hand.csv),
+which the pipeline calibrates on. The derived ratings are kept for that comparison only.
 
 Each ToolWeb tool is rated as the authors' own system rates it: the best of its p-tools' values
 in the authors' Gazebo training runs (``<task>_training_data_*.mat``; rows matched to clouds
@@ -14,28 +16,23 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.stats import spearmanr
 
 from ptool.data.authors import cloud_of_rows, training_runs
-from ptool.data.labels import load_labels
+from ptool.data.labels import load_labels, toolweb_masses
 from ptool.learning.calibration import ratings_from_thresholds
 from ptool.tasks import get_task
 
 ROOT = Path(__file__).resolve().parents[1]
 TASKS = ("rolling_dough", "cutting_lasagna")
-OUT = ROOT / "data" / "labels" / "toolweb_rolling_cutting.csv"
-
-
-def upstream_masses(toolweb: Path) -> pd.Series:
-    """Mass (kg) of every ToolWeb tool in ToolWeb's own label files, by tool name."""
-    labels = load_labels(toolweb.parent)
-    labels = labels[(labels.dataset == "toolweb") & (labels.source == "upstream")]
-    return labels.sort_values(["tool", "task"]).groupby("tool").mass_kg.first()
+OUT = ROOT / "data" / "labels" / "gazebo" / "toolweb_rolling_cutting.csv"
+HAND = ROOT / "data" / "labels" / "toolweb_rolling_cutting_hand.csv"
 
 
 def derived_labels(toolweb: Path) -> pd.DataFrame:
     """Rows tool, task, rating, mass_kg, source for both tasks, sorted by tool then task."""
     cloud = cloud_of_rows(toolweb)
-    masses = upstream_masses(toolweb)
+    masses = toolweb_masses(load_labels(toolweb.parent))
     rows = []
     for task in TASKS:
         runs = training_runs(task, toolweb)
@@ -54,6 +51,19 @@ def derived_labels(toolweb: Path) -> pd.DataFrame:
     return table.sort_values(["tool", "task"], ascending=[True, False]).reset_index(drop=True)
 
 
+def agreement(derived: pd.DataFrame, hand: pd.DataFrame) -> pd.DataFrame:
+    """Per task, over tools rated both ways: how many, the share rated the same, the mean
+    absolute difference in rating and the Spearman correlation."""
+    both = derived.merge(hand, on=["tool", "task"], suffixes=("_gazebo", "_hand"))
+    rows = []
+    for task, g in both.groupby("task", sort=False):
+        rows.append({"task": task, "tools": len(g),
+                     "same_rating": float(np.mean(g.rating_gazebo == g.rating_hand)),
+                     "mean_abs_difference": float(np.mean(np.abs(g.rating_gazebo - g.rating_hand))),
+                     "spearman": float(spearmanr(g.rating_gazebo, g.rating_hand).statistic)})
+    return pd.DataFrame(rows).set_index("task").round(3)
+
+
 def main(argv: list[str]) -> None:
     toolweb = Path(argv[0]) if argv else ROOT / "data" / "raw" / "toolweb"
     out = Path(argv[1]) if len(argv) > 1 else OUT
@@ -61,6 +71,8 @@ def main(argv: list[str]) -> None:
     table.to_csv(out, index=False)
     counts = table.groupby("task").rating.value_counts().unstack(fill_value=0)
     print(f"{out}: {len(table)} rows\n{counts}")
+    print(f"agreement with the hand labels ({HAND.relative_to(ROOT)}):")
+    print(agreement(table, pd.read_csv(HAND)).to_string())
 
 
 if __name__ == "__main__":

@@ -43,13 +43,14 @@ def test_real_toolartec_counts_match_reference(tmp_path, mirror):
     assert "ladle_artec" in set(labels[labels.task == "cutting_lasagna"].tool)
 
 
-def test_committed_toolweb_labels_are_derived_from_toolweb_alone(repo_root, mirror, tmp_path):
-    """The rolling/cutting ToolWeb labels are what scripts/toolweb_labels.py makes from the
-    authors' ToolWeb runs: regenerating them gives the committed file byte for byte."""
+def test_gazebo_ratings_are_derived_from_toolweb_alone(repo_root, mirror, tmp_path):
+    """The comparison ratings from the authors' simulator are what scripts/toolweb_labels.py
+    makes from the authors' ToolWeb runs: regenerating them gives the committed file byte for
+    byte."""
     from scripts.toolweb_labels import main
 
     main([str(mirror / "toolweb"), str(tmp_path / "labels.csv")])
-    committed = repo_root / "data/labels/toolweb_rolling_cutting.csv"
+    committed = repo_root / "data/labels/gazebo/toolweb_rolling_cutting.csv"
     assert (tmp_path / "labels.csv").read_bytes() == committed.read_bytes()
     extra = pd.read_csv(committed)
     clouds = {p.name.removesuffix(".ply.gz") for p in (mirror / "toolweb").glob("*.ply.gz")}
@@ -58,3 +59,26 @@ def test_committed_toolweb_labels_are_derived_from_toolweb_alone(repo_root, mirr
         assert len(set(rows.tool) & clouds) >= 100 and set(rows.rating) == {1, 2, 3, 4}
     assert not extra.source.str.contains("artec").any()
     assert (extra.mass_kg > 0).all()
+
+
+def test_hand_labels_rate_every_toolweb_tool_and_are_the_ones_used(repo_root, mirror, tmp_path):
+    """The pipeline's rolling and cutting ratings are the hand labels (the mirror's file,
+    unchanged), each with the tool's ToolWeb mass; the Gazebo-derived ones are not read."""
+    hand = repo_root / "data/labels/toolweb_rolling_cutting_hand.csv"
+    assert hand.read_bytes() == (mirror / "labels" / hand.name).read_bytes()
+    raw = tmp_path / "raw" / "toolweb"
+    raw.mkdir(parents=True)
+    for name in ("groundtruth_hammering_nail.csv", "groundtruth_lifting_pancake.csv",
+                 "groundtruth_scooping_grains.csv"):
+        (raw / name).write_bytes((mirror / "toolweb" / name).read_bytes())
+    (tmp_path / "labels").mkdir()
+    for f in (repo_root / "data/labels").glob("toolweb_*.csv"):
+        (tmp_path / "labels" / f.name).write_bytes(f.read_bytes())
+    labels = load_labels(tmp_path / "raw")
+    ours = labels[labels.task.isin(["rolling_dough", "cutting_lasagna"])]
+    assert ours.groupby("task").tool.nunique().eq(116).all()
+    assert ours.source.str.startswith("hand label").all()
+    assert ours.mass_kg.notna().all() and (ours.mass_kg > 0).all()
+    counts = ours.groupby("task").rating.value_counts().unstack()
+    assert list(counts.loc["rolling_dough"]) == [85, 18, 8, 5]
+    assert list(counts.loc["cutting_lasagna"]) == [60, 36, 12, 8]

@@ -22,9 +22,9 @@ def load_labels(raw_dir: str | Path) -> pd.DataFrame:
 
     ``raw_dir`` is the datasets stage's output (``data/raw``). ``has_cloud``
     says whether the tool's point cloud is present there (the mirror lacks 28 ToolArtec scans).
-    Extra ToolWeb labels in ``data/labels/toolweb_*.csv`` beside ``raw_dir`` (columns tool,
-    task, rating, mass_kg, source) are appended when present; ``source`` says where each
-    rating came from ("upstream" for the datasets' own files).
+    Extra ToolWeb labels in ``data/labels/toolweb_*.csv`` beside ``raw_dir`` are appended
+    (see `read_extra_labels`); ``source`` says where each rating came from ("upstream" for the
+    datasets' own files).
     """
     raw = Path(raw_dir)
     files = sorted(raw.glob("*/groundtruth_*.csv"))
@@ -32,10 +32,10 @@ def load_labels(raw_dir: str | Path) -> pd.DataFrame:
         raise PtoolError(f"{raw}: no groundtruth_*.csv files; run the datasets stage first "
                          "(dvc repro datasets)")
     table = pd.concat([_read_label_file(f) for f in files], ignore_index=True)
-    extra = sorted((raw.parent / "labels").glob("toolweb_*.csv"))
-    if extra:
-        table = pd.concat([table] + [pd.read_csv(f).assign(dataset="toolweb") for f in extra],
-                          ignore_index=True)
+    masses = toolweb_masses(table)
+    ours = sorted((raw.parent / "labels").glob("toolweb_*.csv"))
+    extra = [read_extra_labels(f, masses) for f in ours]
+    table = pd.concat([table] + extra, ignore_index=True)
     key = ["dataset", "tool", "task"]
     table = table.drop_duplicates(subset=key + ["rating", "mass_kg"])  # agreeing: keep the first
     table = table[~table.duplicated(key, keep=False)]
@@ -43,6 +43,18 @@ def load_labels(raw_dir: str | Path) -> pd.DataFrame:
     table["has_cloud"] = [(d, t) in clouds for d, t in zip(table.dataset, table.tool)]
     table["rating"] = table["rating"].astype(int)
     return table[COLUMNS].sort_values(key).reset_index(drop=True)
+
+
+def read_extra_labels(path: Path, masses: pd.Series) -> pd.DataFrame:
+    """ToolWeb ratings from one of our label files: columns tool, task, rating and either
+    mass_kg and source, or (hand labels) category and reason; a hand label's mass is the
+    tool's mass in ToolWeb's own files (``masses``) and its source names the rubric line."""
+    frame = pd.read_csv(path)
+    if "mass_kg" not in frame:
+        frame["mass_kg"] = frame["tool"].map(masses)
+    if "source" not in frame:
+        frame["source"] = "hand label (data/labels/README.md): " + frame["reason"]
+    return frame[["tool", "task", "rating", "mass_kg", "source"]].assign(dataset="toolweb")
 
 
 def toolweb_masses(labels: pd.DataFrame) -> pd.Series:
