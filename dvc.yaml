@@ -216,6 +216,67 @@ stages:
         - reports/html/06_learning_${item}.html:
             cache: false
 
+  validate:
+    cmd: ptool notebook 08_validate
+    deps:
+      - notebooks/08_validate.ipynb
+      - data/raw
+      - data/labels
+      - data/ptools/toolweb.parquet
+      - data/augment/toolweb_augmented.parquet
+      - data/sim/hammering_nail.parquet
+      - data/sim/lifting_pancake.parquet
+      - data/sim/rolling_dough.parquet
+      - data/sim/cutting_lasagna.parquet
+      - data/sim/scooping_grains.parquet
+      - data/learning/hammering_nail
+      - data/learning/lifting_pancake
+      - data/learning/rolling_dough
+      - data/learning/cutting_lasagna
+      - data/learning/scooping_grains
+      - ptool/__init__.py
+      - ptool/assessment
+      - ptool/data/__init__.py
+      - ptool/data/labels.py
+      - ptool/errors.py
+      - ptool/evaluation/__init__.py
+      - ptool/evaluation/rating.py
+      - ptool/evaluation/validation.py
+      - ptool/geometry
+      - ptool/io.py
+      - ptool/learning/__init__.py
+      - ptool/learning/balance.py
+      - ptool/learning/calibration.py
+      - ptool/learning/gp.py
+      - ptool/learning/model_files.py
+      - ptool/learning/stage.py
+      - ptool/paths.py
+      - ptool/pipeline/__init__.py
+      - ptool/pipeline/params.py
+      - ptool/pipeline/runner.py
+      - ptool/progress.py
+      - ptool/reporting/__init__.py
+      - ptool/reporting/validation_figures.py
+      - ptool/sim
+      - ptool/tasks.py
+    params:
+      - validate
+      - learning
+    outs:
+      - reports/validation/ratings.csv:
+          cache: false
+      - reports/validation/folds.csv:
+          cache: false
+      - reports/validation/summary.csv:
+          cache: false
+      - reports/notebooks/08_validate.ipynb:
+          cache: false
+      - reports/html/08_validate.html:
+          cache: false
+    metrics:                 # pooled Metric 1 over the folds, beside the test sets'
+      - reports/validation/metrics.json:
+          cache: false
+
   evaluate:
     # The index page links every stage's report, listed from dvc.yaml (ptool.pipeline.stages);
     # DVC refuses dvc.yaml as a dependency, and no table or figure depends on it.

@@ -105,6 +105,22 @@ learning:
     warm_start_size: 1000
     n_threads: 1           # BLAS threads; 1 stays fast when other work shares the cores
 
+validate:
+  # Grouped K-fold cross-validation over ToolWeb (folds by category): the development loop.
+  raw_dir: data/raw
+  ptools: data/ptools/toolweb.parquet
+  augmented: data/augment/toolweb_augmented.parquet
+  sim_dir: data/sim
+  learning_dir: data/learning
+  tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
+  folds: 5
+  max_train: 2000            # training p-tools per fold's task function (seeded subsample)
+  scw_ideal_tools: 15
+  scw_nu: 0.2
+  random_draws: 10000
+  workers: 2
+  seed: 0
+
 evaluate:
   testsets: [toolartec, smallartec, toolkinect]
   testsets_dir: data/testsets

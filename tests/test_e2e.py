@@ -18,7 +18,8 @@ import pandas as pd
 import pytest
 
 pytestmark = pytest.mark.e2e
-COMPARED = ("reports/tables/*", "reports/metrics/*", "reports/html/*", "reports/notebooks/*",
+COMPARED = ("reports/tables/*", "reports/metrics/*", "reports/validation/*", "reports/html/*",
+            "reports/notebooks/*",
             "reports/learning/*", "data/sim/*.parquet", "data/ptools/*", "data/testsets/**/*",
             "data/learning/*/balanced.parquet")
 
@@ -99,6 +100,10 @@ def test_every_stage_produced_its_outputs(smoke_run):
         assert (smoke_run / f"data/sim/{task}.parquet").is_file()
         assert (smoke_run / f"models/{task}.npz").is_file()
         assert (smoke_run / f"reports/html/06_learning_{task}.html").is_file()
+    validation = pd.read_csv(smoke_run / "reports/validation/summary.csv", index_col="task")
+    assert "pooled" in validation.index
+    figures = validation[["ours", "constant", "random", "physics"]]
+    assert figures.apply(lambda c: c.between(0, 1)).all().all()
     html = (smoke_run / "reports/html/01_datasets.html").read_text()
     assert "Gallery" in html and "image/png" in html
 

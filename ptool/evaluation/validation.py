@@ -1,0 +1,238 @@
+"""Cross-validation on ToolWeb: the development loop, on the training data only.
+
+ToolWeb's labelled tools are split into K folds grouped by category (every bottle in one fold).
+In each fold, everything that learns sees the training folds alone: the thresholds (each
+training tool's best simulated value against its label), the constant rating, ScW (the
+authors' segments of the training tools) and the task function (the training tools' own
+p-tools and the augmented p-tools both of whose parents come from training tools, as the
+learning stage simulated them). A held-out tool is then rated as a test scan is: from its cloud
+alone (automatic segmentation and candidates, its given segments ignored) and its mass.
+
+Besides Metric 1 of every method, a signal budget says where a loss happens, each against the
+labels: (a) ``physics``: the tool's best simulated value over its own ToolWeb p-tools, through
+the training folds' thresholds (what the worlds know); (b) ``gp_toolweb``: the task function's
+best over the same p-tools (what the learning keeps); (c) ``ours``: its best over the automatic
+candidates (the whole chain). No simulation is run here: every value comes from the simulate
+and learning stages' runs.
+"""
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.stats import spearmanr
+
+from ptool.assessment.assess import Candidates, candidates, choose
+from ptool.errors import PtoolError
+from ptool.evaluation.rating import constant_ratings, scw_descriptors, train_scw
+from ptool.io import Cloud, load_cloud
+from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.learning.calibration import (calibrate_thresholds, metric1, random_baseline,
+                                        ratings_from_thresholds)
+from ptool.learning.gp import TaskFunction
+from ptool.learning.model_files import TaskModel
+from ptool.learning.stage import KINDS, ptool_keys, training_values
+
+METHODS = ("ours", "scw", "constant", "physics", "gp_toolweb")
+VALUES = {"physics": "physics_value", "gp_toolweb": "gp_toolweb_value", "ours": "value"}
+
+
+def category(tool: str) -> str:
+    """A ToolWeb tool's category: its name's stem (``bottle_10_3dwh`` -> ``bottle``)."""
+    return tool.split("_")[0].lower()
+
+
+def grouped_folds(tools, k: int, seed: int) -> dict[str, int]:
+    """Fold (0 .. k-1) of each tool, whole categories per fold: categories in a seeded order,
+    each to the fold with the fewest tools so far."""
+    tools = sorted(set(tools))
+    cats = pd.Series(tools).groupby([category(t) for t in tools]).apply(list)
+    order = np.random.default_rng(seed).permutation(len(cats))
+    sizes, fold_of = np.zeros(k, int), {}
+    for i in order:
+        fold = int(np.argmin(sizes))
+        for tool in cats.iloc[i]:
+            fold_of[tool] = fold
+        sizes[fold] += len(cats.iloc[i])
+    return fold_of
+
+
+def learning_runs(folder: Path, augmented: pd.DataFrame) -> list[pd.DataFrame]:
+    """The augmented p-tools one task's learning stage simulated (``data/learning/<task>``):
+    its first set (chunks labelled by ``augmented`` row) and its balanced set."""
+    runs = []
+    chunks = sorted((Path(folder) / "first").glob("chunk_*.parquet"))
+    if chunks:
+        first = pd.concat([pd.read_parquet(c) for c in chunks], ignore_index=True)
+        rows = augmented.loc[first["ptool"].to_numpy(), KINDS + list(VECTOR_NAMES)]
+        runs.append(rows.reset_index(drop=True).assign(value=first["value"].to_numpy()))
+    balanced = Path(folder) / "balanced.parquet"
+    if balanced.is_file():
+        runs.append(pd.read_parquet(balanced)[KINDS + list(VECTOR_NAMES) + ["value"]])
+    if not runs:
+        raise PtoolError(f"{folder}: no simulated training p-tools; run the learning stage first")
+    return runs
+
+
+def _tool_inputs(item: tuple) -> tuple:
+    """(tool, its candidates or None, its ScW descriptors from automatic segmentation or None,
+    the error) of one ToolWeb cloud assessed as a test scan (runs in a worker process)."""
+    tool, path, mass_kg, seed = item
+    try:
+        cloud = load_cloud(path)
+        scan = Cloud(cloud.points, cloud.normals)          # its given segments are ignored
+        return (tool, candidates(scan, mass_kg, None, seed, name=tool),
+                scw_descriptors(scan, None, seed, tool), "")
+    except PtoolError as exc:
+        return tool, None, None, str(exc)
+
+
+def held_out_inputs(clouds: dict[str, tuple], seed: int, workers: int = 2) -> tuple:
+    """Each tool's candidates and automatic-segmentation ScW descriptors, as a test scan gets
+    them: ``clouds`` tool -> (path, mass kg). Returns (candidates, descriptors, errors)."""
+    items = [(tool, str(path), mass, seed) for tool, (path, mass) in sorted(clouds.items())]
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            results = list(pool.map(_tool_inputs, items))
+    else:
+        results = [_tool_inputs(item) for item in items]
+    cands = {tool: c for tool, c, _, _ in results if c is not None}
+    descs = {tool: d for tool, _, d, _ in results if d is not None}
+    return cands, descs, [f"{tool}: {e}" for tool, _, _, e in results if e]
+
+
+def training_runs(augmented: pd.DataFrame, runs: list[pd.DataFrame],
+                  ptools: pd.DataFrame) -> pd.DataFrame:
+    """The learning stage's simulated augmented p-tools, each with its parents' clouds.
+
+    ``runs`` are tables of simulated p-tools (the 21 `VECTOR_NAMES`, the part kinds and
+    ``value``); they are matched to ``augmented`` rows by p-tool key, and ``parent_a`` /
+    ``parent_b`` (row labels of ``ptools``) give ``cloud_a`` / ``cloud_b``.
+    """
+    table = pd.concat(runs, ignore_index=True)
+    table = table.assign(key=ptool_keys(table)).drop_duplicates("key")
+    parents = augmented.assign(key=ptool_keys(augmented)).drop_duplicates("key")
+    parents = parents.set_index("key")[["parent_a", "parent_b"]]
+    table = table.join(parents, on="key", how="inner")
+    clouds = ptools["cloud"]
+    return table.assign(cloud_a=clouds.loc[table.parent_a].to_numpy(),
+                        cloud_b=clouds.loc[table.parent_b].to_numpy())
+
+
+@dataclass(frozen=True)
+class FoldData:
+    """What one task's folds learn from and are checked against.
+
+    ptools : ToolWeb p-tools with ``cloud`` and ``value`` (their simulated value, NaN = failed)
+    augmented : simulated augmented p-tools with ``value``, ``cloud_a`` and ``cloud_b``
+    labels : one row per labelled tool: ``tool``, ``rating``
+    """
+
+    ptools: pd.DataFrame
+    augmented: pd.DataFrame
+    labels: pd.DataFrame
+
+
+def best_values(ptools: pd.DataFrame) -> dict[str, np.ndarray]:
+    """Each cloud's p-tool training values (failed = the task's lowest value)."""
+    values = training_values(ptools)
+    return {tool: values[idx] for tool, idx in ptools.groupby("cloud").indices.items()}
+
+
+def fit_fold_gp(data: FoldData, train: set[str], max_train: int, seed: int,
+                gp_params: dict) -> tuple[TaskFunction, int]:
+    """The task function of one fold and the number of p-tools it learnt from: training tools'
+    p-tools and the augmented p-tools both of whose parents are training tools, at most
+    ``max_train`` of them (seeded subsample)."""
+    own = data.ptools[data.ptools.cloud.isin(train)]
+    aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
+    rows = pd.concat([own[list(VECTOR_NAMES) + ["value"]], aug[list(VECTOR_NAMES) + ["value"]]],
+                     ignore_index=True)
+    if len(rows) > max_train:
+        rows = rows.sample(max_train, random_state=seed).sort_index()
+    X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
+    return TaskFunction(random_state=seed, **gp_params).fit(X, training_values(rows)), len(rows)
+
+
+def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
+              held_out: dict[str, Candidates], scw_train: dict, scw_test: dict,
+              settings: dict) -> pd.DataFrame:
+    """Every method's rating of the held-out tools of one fold: one row per tool.
+
+    ``held_out`` and ``scw_test`` are each tool's candidates and ScW descriptors as a test
+    scan's (`held_out_inputs`), ``scw_train`` its ScW descriptors from its given segments;
+    ``settings`` holds threshold_steps, max_train, seed, gp (TaskFunction parameters),
+    scw_ideal_tools and scw_nu.
+    """
+    labels = data.labels.set_index("tool")["rating"]
+    train = {t for t in labels.index if fold_of.get(t, -1) != fold}
+    test = sorted(t for t in labels.index if fold_of.get(t) == fold)
+    by_tool = best_values(data.ptools)
+    cal = calibrate_thresholds({t: by_tool[t] for t in train if t in by_tool},
+                               {t: int(labels[t]) for t in train if t in by_tool},
+                               steps=settings["threshold_steps"])
+    constant = constant_ratings(data.labels[data.labels.tool.isin(train)].assign(task=task))[task]
+    gp, n_train = fit_fold_gp(data, train, settings["max_train"], settings["seed"], settings["gp"])
+    model = TaskModel(task, gp, cal.thresholds, np.zeros(21), ("superquadric", "superquadric"))
+    try:
+        scw = train_scw({t: scw_train[t] for t in train if t in scw_train},
+                        data.labels[data.labels.tool.isin(train)], settings["scw_ideal_tools"],
+                        settings["scw_nu"])
+    except PtoolError:  # no training tool rated 4: ScW has nothing to learn from in this fold
+        scw = None
+    rows = []
+    for tool in test:
+        row = {"task": task, "fold": fold, "tool": tool, "category": category(tool),
+               "truth": int(labels[tool]), "constant": constant, "train_ptools": n_train}
+        own = data.ptools[data.ptools.cloud == tool]
+        if len(own):
+            row["physics_value"] = float(by_tool[tool].max())
+            row["gp_toolweb_value"] = float(gp.predict(own[list(VECTOR_NAMES)].to_numpy()).max())
+        if tool in held_out:
+            chosen = choose(held_out[tool], model)
+            row |= {"value": chosen.value, "std": chosen.std, "ours": chosen.rating}
+        if scw is not None and tool in scw_test:
+            score = scw[0].score(scw_test[tool])
+            row["scw"] = int(ratings_from_thresholds([score], scw[1])[0])
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    for method in ("physics", "gp_toolweb"):
+        column = VALUES[method]
+        if column in frame:
+            known = frame[column].notna()
+            frame.loc[known, method] = ratings_from_thresholds(frame.loc[known, column],
+                                                                cal.thresholds)
+    return frame
+
+
+def fold_metrics(rows: pd.DataFrame, draws: int, seed: int) -> pd.DataFrame:
+    """Metric 1 of every method (and random ratings) and the Spearman correlation of every
+    value with the labels, per (task, fold) and pooled over tasks per fold; unrated tools
+    count as rated 1 (as a test tool that cannot be assessed)."""
+    records = []
+    groups = [(task, fold, g) for (task, fold), g in rows.groupby(["task", "fold"])]
+    groups += [("pooled", fold, g) for fold, g in rows.groupby("fold")]
+    for task, fold, g in groups:
+        truth = g["truth"].to_numpy()
+        record = {"task": task, "fold": fold, "tools": len(g),
+                  "random": random_baseline(truth, draws=draws, seed=seed).mean}
+        for method in METHODS:
+            if method in g:
+                record[method] = metric1(g[method].fillna(1).astype(int), truth)
+        for method, column in VALUES.items():
+            known = g[column].notna() if column in g else None
+            if known is not None and known.sum() > 2 and g.loc[known, column].nunique() > 1 \
+                    and np.ptp(truth[known]) > 0:
+                record[f"spearman_{method}"] = float(spearmanr(g.loc[known, column],
+                                                               truth[known]).statistic)
+        records.append(record)
+    return pd.DataFrame(records)
+
+
+def summary(metrics: pd.DataFrame) -> pd.DataFrame:
+    """Mean and spread (std) over folds of every figure, per task and pooled."""
+    figures = [c for c in metrics if c not in ("task", "fold", "tools")]
+    grouped = metrics.groupby("task", sort=False)[figures]
+    return grouped.mean().join(grouped.std(ddof=0).add_suffix("_std")).join(
+        metrics.groupby("task", sort=False)["tools"].sum())

@@ -1,0 +1,63 @@
+"""The ToolWeb validation loop: folds grouped by category, training rows by parentage, metrics."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from ptool.evaluation.validation import (FoldData, category, fit_fold_gp, fold_metrics,
+                                         grouped_folds, training_runs)
+from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
+
+TOOLS = [f"{c}_{i}_3dwh" for c, n in (("bottle", 5), ("hammer", 3), ("mug", 4), ("spoon", 2),
+                                      ("knife", 6), ("pen", 1)) for i in range(n)]
+
+
+def test_folds_keep_each_category_whole_and_balance_sizes():
+    fold_of = grouped_folds(TOOLS, 3, seed=0)
+    assert set(fold_of) == set(TOOLS) and set(fold_of.values()) == {0, 1, 2}
+    by_category = pd.Series(fold_of).groupby([category(t) for t in fold_of]).nunique()
+    assert (by_category == 1).all()
+    sizes = pd.Series(fold_of).value_counts()
+    assert sizes.max() - sizes.min() <= 2
+    assert grouped_folds(TOOLS, 3, seed=0) == fold_of
+    assert any(grouped_folds(TOOLS, 3, seed=s) != fold_of for s in range(1, 6))
+
+
+def random_ptools(n, rng):
+    X = VECTOR_LOWER + rng.random((n, 21)) * (VECTOR_UPPER - VECTOR_LOWER)
+    table = pd.DataFrame(X, columns=list(VECTOR_NAMES))
+    return table.assign(grasp_kind="superquadric", action_kind="superquadric")
+
+
+def test_training_runs_know_their_parents_clouds():
+    rng = np.random.default_rng(0)
+    ptools = random_ptools(4, rng).assign(cloud=["a_1", "a_1", "b_1", "c_1"])
+    augmented = random_ptools(3, rng).assign(parent_a=[0, 1, 2], parent_b=[2, 3, 3])
+    simulated = augmented.iloc[[2, 0]].drop(columns=["parent_a", "parent_b"]).assign(value=[1.0, 2.0])
+    runs = training_runs(augmented, [simulated, simulated.iloc[:1]], ptools)
+    assert len(runs) == 2                                   # the same p-tool once
+    assert list(runs.cloud_a) == ["b_1", "a_1"] and list(runs.cloud_b) == ["c_1", "b_1"]
+    assert list(runs.value) == [1.0, 2.0]
+
+
+def test_fold_task_function_learns_only_from_training_tools():
+    rng = np.random.default_rng(1)
+    own = random_ptools(6, rng).assign(cloud=["a_1"] * 3 + ["b_1"] * 3, value=np.arange(6.0))
+    aug = random_ptools(4, rng).assign(value=10.0, cloud_a=["a_1", "a_1", "b_1", "a_1"],
+                                       cloud_b=["a_1", "b_1", "b_1", "a_1"])
+    data = FoldData(own, aug, pd.DataFrame({"tool": ["a_1", "b_1"], "rating": [1, 4]}))
+    _, n = fit_fold_gp(data, {"a_1"}, max_train=100, seed=0, gp_params={"optimize": False})
+    assert n == 3 + 2          # a_1's own p-tools and the two samples whose parents are both a_1
+    _, n = fit_fold_gp(data, {"a_1"}, max_train=4, seed=0, gp_params={"optimize": False})
+    assert n == 4
+
+
+def test_fold_metrics_score_every_method_and_pool_the_tasks():
+    rows = pd.DataFrame({"task": ["t1"] * 4 + ["t2"] * 4, "fold": [0, 0, 1, 1] * 2,
+                         "truth": [1, 4, 2, 3, 1, 1, 4, 4], "ours": [1, 4, 2, 3, 4, 4, 1, 1],
+                         "constant": [2] * 8, "value": [0.0, 3.0, 1.0, 2.0] * 2})
+    metrics = fold_metrics(rows, draws=100, seed=0)
+    one = metrics[(metrics.task == "t1") & (metrics.fold == 0)].iloc[0]
+    assert one.ours == pytest.approx(1.0) and one.constant == pytest.approx((8 + 5) / 18)
+    pooled = metrics[(metrics.task == "pooled") & (metrics.fold == 1)].iloc[0]
+    assert pooled.tools == 4 and pooled.ours == pytest.approx((1 + 1 + 0 + 0) / 4)
+    assert set(metrics.task) == {"t1", "t2", "pooled"}
