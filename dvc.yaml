@@ -269,6 +269,16 @@ stages:
           cache: false
       - reports/validation/summary.csv:
           cache: false
+      - reports/validation/calibration_hammering_nail.csv:
+          cache: false
+      - reports/validation/calibration_lifting_pancake.csv:
+          cache: false
+      - reports/validation/calibration_rolling_dough.csv:
+          cache: false
+      - reports/validation/calibration_cutting_lasagna.csv:
+          cache: false
+      - reports/validation/calibration_scooping_grains.csv:
+          cache: false
       - reports/notebooks/08_validate.ipynb:
           cache: false
       - reports/html/08_validate.html:
@@ -343,3 +353,12 @@ plots:
       x: scw
       y:
         reports/tables/confusion_toolartec.csv: truth
+  - calibration (each ToolWeb tool's best simulated value against its label):
+      template: scatter
+      x: best_value
+      y:
+        reports/validation/calibration_hammering_nail.csv: label
+        reports/validation/calibration_lifting_pancake.csv: label
+        reports/validation/calibration_rolling_dough.csv: label
+        reports/validation/calibration_cutting_lasagna.csv: label
+        reports/validation/calibration_scooping_grains.csv: label

@@ -140,6 +140,16 @@ def best_values(ptools: pd.DataFrame) -> dict[str, np.ndarray]:
     return {tool: values[idx] for tool, idx in ptools.groupby("cloud").indices.items()}
 
 
+def calibration_points(data: FoldData) -> pd.DataFrame:
+    """Each labelled tool's best simulated value beside its label: the points the thresholds
+    are calibrated on (``dvc plots show`` draws them)."""
+    best = pd.Series({tool: values.max() for tool, values in best_values(data.ptools).items()})
+    labels = data.labels.set_index("tool")["rating"]
+    common = sorted(set(best.index) & set(labels.index))
+    return pd.DataFrame({"tool": common, "best_value": best[common].to_numpy(),
+                         "label": labels[common].astype(int).to_numpy()})
+
+
 def fit_fold_gp(data: FoldData, train: set[str], max_train: int, seed: int,
                 gp_params: dict) -> tuple[TaskFunction, int]:
     """The task function of one fold and the number of p-tools it learnt from: training tools'
