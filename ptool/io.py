@@ -5,6 +5,9 @@ PCD and XYZ with Open3D's point-cloud reader; OBJ, STL and OFF with Open3D's mes
 (their vertices become the points and their triangles the faces; `sample_surface` turns a
 mesh into an evenly sampled cloud when the vertices are too sparse).
 """
+import os
+import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,6 +49,8 @@ def load_cloud(path: str | Path) -> Cloud:
     an unknown extension, or non-finite coordinates.
     """
     path = Path(path)
+    if path.is_dir():
+        raise PtoolError(f"{path}: is a folder; give the point cloud or mesh file inside it")
     if not path.is_file():
         raise PtoolError(f"{path}: file not found")
     if path.stat().st_size == 0:
@@ -99,7 +104,7 @@ def _read_ply(path: Path) -> Cloud:
         normals = None
         if {"nx", "ny", "nz"} <= set(names):
             normals = np.column_stack([vertex[c] for c in ("nx", "ny", "nz")]).astype(np.float64)
-        segments = np.asarray(vertex["segm"], dtype=np.int64) if "segm" in names else None
+        segments = _segment_ids(vertex["segm"], path) if "segm" in names else None
         faces = None
         if "face" in ply and ply["face"].count:
             prop = ply["face"].data.dtype.names[0]
@@ -109,6 +114,19 @@ def _read_ply(path: Path) -> Cloud:
     except Exception as exc:  # plyfile raises many types for malformed or truncated files
         raise PtoolError(f"{path}: cannot read PLY ({exc}); the file may be truncated or corrupt") from exc
     return Cloud(points, normals, faces, segments)
+
+
+def _segment_ids(values: np.ndarray, path: Path) -> np.ndarray:
+    """(n,) int64 segment ids from a ``segm`` property: integers, or floats holding whole numbers."""
+    values = np.asarray(values)
+    if np.issubdtype(values.dtype, np.integer):
+        return values.astype(np.int64)
+    whole = np.isfinite(values) & (np.abs(values) < 2**31) & (values == np.round(values))
+    if not whole.all():
+        raise PtoolError(f"{path}: vertex property 'segm' holds {(~whole).sum()} values that are "
+                         f"not whole numbers (e.g. {float(values[~whole][0]):g}); segment ids must be "
+                         "integers: fix the file or remove the property")
+    return values.astype(np.int64)
 
 
 def _triangulate(polygons) -> np.ndarray:
@@ -124,7 +142,8 @@ def _read_o3d_points(path: Path) -> Cloud:
     import open3d as o3d
 
     fmt = "xyz" if path.suffix.lower() in (".xyz", ".pts") else "auto"
-    pcd = o3d.io.read_point_cloud(str(path), format=fmt)
+    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+        pcd = o3d.io.read_point_cloud(str(path), format=fmt)
     if not pcd.has_points():
         raise PtoolError(f"{path}: no points could be read; check the file is a valid "
                          f"{path.suffix} point cloud")
@@ -135,7 +154,8 @@ def _read_o3d_points(path: Path) -> Cloud:
 def _read_o3d_mesh(path: Path) -> Cloud:
     import open3d as o3d
 
-    mesh = o3d.io.read_triangle_mesh(str(path))
+    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+        mesh = o3d.io.read_triangle_mesh(str(path))
     if not mesh.has_vertices():
         raise PtoolError(f"{path}: no mesh could be read (no vertices, or vertices without "
                          f"faces); check it is a valid {path.suffix} mesh, or save bare points "
@@ -191,4 +211,66 @@ def save_ply(cloud: Cloud, path: str | Path, colors: np.ndarray | None = None) -
         face = np.empty(len(cloud.faces), dtype=[("vertex_indices", "i4", (3,))])
         face["vertex_indices"] = cloud.faces
         elements.append(PlyElement.describe(face, "face"))
-    PlyData(elements).write(str(path))
+    with atomic_write(path) as tmp:
+        PlyData(elements).write(str(tmp))
+
+
+def quiet_open3d() -> None:
+    """Silence Open3D's own warnings for the rest of the process (it prints them on stdout, so
+    a command-line user would see them beside ours); its errors still raise."""
+    import open3d as o3d
+
+    o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
+
+
+@contextmanager
+def atomic_write(path: str | Path):
+    """Yield a temporary path in ``path``'s folder; on success it replaces ``path`` in one
+    rename (`os.replace`), so a reader or an interrupted write never sees a partial file. On
+    failure the temporary file is removed and ``path`` is left as it was.
+
+    Raises `PtoolError` when the folder does not exist or cannot be written.
+    """
+    path = Path(path)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise PtoolError(f"{path}: cannot write there ({exc.strerror}); check the folder exists "
+                         "and is writable") from exc
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except OSError as exc:  # disk full, permissions, a folder in the way
+        raise PtoolError(f"{path}: cannot write it ({exc.strerror}); the old file, if any, is "
+                         "unchanged") from exc
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def check_output(out: str | Path, inputs, suffix: str = ".ply", new_folder: bool = False) -> Path:
+    """``out`` as a Path, or `PtoolError` when it would overwrite one of ``inputs`` (paths),
+    is a folder, does not end in ``suffix``, or lies in a missing folder (unless
+    ``new_folder``: the caller creates it before writing)."""
+    out = Path(out)
+    if out.suffix.lower() != suffix:
+        raise PtoolError(f"{out}: the output is written as {suffix[1:].upper()}; give a name "
+                         f"ending in {suffix}")
+    if out.is_dir():
+        raise PtoolError(f"{out}: is a folder; give a file name ending in {suffix}")
+    if not new_folder and not out.parent.is_dir():
+        raise PtoolError(f"{out}: folder {out.parent} does not exist; create it first")
+    for given in map(Path, inputs):
+        if out.resolve() == given.resolve() or (out.exists() and given.exists()
+                                                and out.samefile(given)):
+            raise PtoolError(f"{out}: is the input file; writing there would replace it, so "
+                             "give another --out")
+    return out

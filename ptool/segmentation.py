@@ -99,8 +99,10 @@ def estimate_normals(points: np.ndarray, faces: np.ndarray | None = None, knn: i
     """Unit normals (n, 3) for ``points``, pointing out of the tool.
 
     From the mesh ``faces`` (area-weighted vertex normals) when given, otherwise by PCA over
-    ``knn`` neighbours, oriented consistently along a minimum spanning tree (Open3D). Either
-    way the whole field is flipped if most normals point towards the centroid.
+    ``knn`` neighbours, oriented consistently along a minimum spanning tree (Open3D). When
+    Open3D cannot build that tree (Qhull fails on planar, collinear or cospherical clouds),
+    `orient_away` orients each normal instead. Either way the whole field is flipped if most
+    normals point towards the centroid.
     """
     import open3d as o3d
 
@@ -119,12 +121,32 @@ def estimate_normals(points: np.ndarray, faces: np.ndarray | None = None, knn: i
     else:
         pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
         pcd.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(min(knn, len(points) - 1)))
+        oriented = False
         if len(points) > 3:
-            pcd.orient_normals_consistent_tangent_plane(min(10, len(points) - 1))
+            try:
+                pcd.orient_normals_consistent_tangent_plane(min(10, len(points) - 1))
+                oriented = True
+            except RuntimeError:  # Qhull's "initial Delaunay input sites are cocircular", ...
+                pass
         normals = np.asarray(pcd.normals, dtype=np.float64).copy()
+        if not oriented:
+            normals = orient_away(points, normals)
     if np.sum(np.einsum("ij,ij->i", normals, points - points.mean(0)) < 0) > len(points) / 2:
         normals = -normals
     return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+
+
+def orient_away(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Flip each of the (n, 3) ``normals`` to point away from the centroid of ``points``; a
+    normal nearly square to that direction (everywhere on a flat sheet) is turned instead
+    towards a viewpoint far out along the cloud's thinnest principal axis, as a one-sided scan
+    sees it."""
+    centred = points - points.mean(0)
+    thinnest = np.linalg.svd(centred, full_matrices=False)[2][-1]
+    radial = np.einsum("ij,ij->i", normals, centred)
+    tangent = np.abs(radial) < 0.1 * np.linalg.norm(centred, axis=1)
+    side = np.where(tangent, normals @ thinnest, radial)
+    return np.where(side[:, None] < 0, -normals, normals)
 
 
 # ----------------------------------------------------------------------------- stages
