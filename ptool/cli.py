@@ -34,34 +34,45 @@ def _assess(args: argparse.Namespace) -> None:
 
     import numpy as np
 
-    from .assess import assess
-    from .io import load_cloud, sample_surface, save_ply
+    from .assess import assess, check_mass
+    from .io import check_output, load_cloud, quiet_open3d, sample_surface, save_ply
+    from .models import load_task_model
 
+    quiet_open3d()
+    tasks = TASKS if args.task == "all" else (args.task,)
+    outs = {}
+    if args.out:
+        outs = {t: check_output(args.out if len(tasks) == 1 else args.out.with_name(
+            f"{args.out.stem}_{t}{args.out.suffix}"), [args.cloud]) for t in tasks}
+    check_mass(args.mass)
+    models = {t: load_task_model(t, args.models) for t in tasks}
     cloud = load_cloud(args.cloud)
+    notes = []
     if cloud.faces is not None and len(cloud.faces) and len(cloud) < MESH_SAMPLE_POINTS // 4:
         cloud = sample_surface(cloud, MESH_SAMPLE_POINTS, seed=args.seed)
-        print(f"ptool: {args.cloud} is a mesh with few vertices; sampled "
-              f"{MESH_SAMPLE_POINTS} surface points (indices refer to them)", file=sys.stderr)
-    result = assess(cloud, args.mass, args.task, seed=args.seed, models=args.models)
+        notes.append(f"ptool: {args.cloud} is a mesh with few vertices; sampled "
+                     f"{MESH_SAMPLE_POINTS} surface points (indices refer to them)")
+    result = assess(cloud, args.mass, args.task, seed=args.seed, models=models)
     results = result if args.task == "all" else {args.task: result}
+    print(*notes, sep="\n", file=sys.stderr, end="\n" if notes else "")
     if args.json:
         print(json.dumps({t: a.to_dict() for t, a in results.items()}, indent=1))
     else:
         for a in results.values():
             print(_describe(a))
-    if args.out:
-        for task, a in results.items():
-            colors = np.tile(np.array(GREY, np.uint8), (len(cloud), 1))
-            colors[a.grasp_indices], colors[a.action_indices] = RED, GREEN
-            out = args.out if len(results) == 1 else args.out.with_name(
-                f"{args.out.stem}_{task}{args.out.suffix}")
-            save_ply(type(cloud)(cloud.points, cloud.normals, cloud.faces), out, colors)
-            print(f"ptool: wrote {out} (red: grasp, green: action, grey: unused)", file=sys.stderr)
+    for task, out in outs.items():
+        a = results[task]
+        colors = np.tile(np.array(GREY, np.uint8), (len(cloud), 1))
+        colors[a.grasp_indices], colors[a.action_indices] = RED, GREEN
+        save_ply(type(cloud)(cloud.points, cloud.normals, cloud.faces), out, colors)
+        print(f"ptool: wrote {out} (red: grasp, green: action, grey: unused)", file=sys.stderr)
 
 
 def _ingest(args: argparse.Namespace) -> None:
     from .ingest import ingest, load_priors
+    from .io import quiet_open3d
 
+    quiet_open3d()
     result = ingest(args.model, args.category, args.out, args.points, args.seed,
                     load_priors(args.params))
     print(result.summary())

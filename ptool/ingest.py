@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import PtoolError
-from .io import Cloud, load_cloud, save_ply
+from .io import Cloud, check_output, load_cloud, save_ply
 
 # Size range (largest dimension, metres) per category. Maximum sizes of hammer, frying pan,
 # mug, rolling pin and spatula are the authors' (REFERENCE); the rest, and every minimum,
@@ -276,6 +276,10 @@ def ingest(mesh_path: str | Path, category: str, out: str | Path | None = None,
                          "(default 5000)")
     name, size_range = resolve_category(category, priors)
     mesh_path = Path(mesh_path)
+    path = None
+    if out is not False:
+        path = Path(out) if out is not None else mesh_path.with_name(mesh_path.stem + "_ingested.ply")
+        path = check_output(path, [mesh_path], new_folder=True)
     cloud = load_cloud(mesh_path)
     mesh, repairs = _clean_mesh(cloud, str(mesh_path), non_manifold)
     for note in repairs:
@@ -290,10 +294,11 @@ def ingest(mesh_path: str | Path, category: str, out: str | Path | None = None,
     segs = segment_cloud(points, normals, seed=seed, **(segment_kwargs or {}))
     best = segs[0]
     result_cloud = Cloud(points, normals, faces, best.labels)
-    path = None
-    if out is not False:
-        path = Path(out) if out is not None else mesh_path.with_name(mesh_path.stem + "_ingested.ply")
-        path.parent.mkdir(parents=True, exist_ok=True)
+    if path is not None:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise PtoolError(f"{path}: cannot create its folder ({exc.strerror})") from exc
         save_ply(Cloud(points, normals, faces, best.labels + 1), path)
     return IngestResult(path, result_cloud, name, unit, factor, size_scale,
                         principal_length(points), size_range, repairs, best.error)
