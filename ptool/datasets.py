@@ -19,6 +19,7 @@ from pathlib import Path
 import pandas as pd
 
 from .errors import PtoolError
+from .io import atomic_write
 from .progress import progress
 
 MANIFEST_DIR = Path(__file__).parent / "manifests"
@@ -163,5 +164,12 @@ def fetch_all(datasets: list[Dataset], out_dir: Path, mirror: Path | None,
     out_dir.mkdir(parents=True, exist_ok=True)
     table = pd.concat([fetch_dataset(d, out_dir, mirror, clouds) for d in datasets],
                       ignore_index=True)
-    table.to_csv(out_dir / "manifest.csv", index=False)
+    write_manifest(table, out_dir / "manifest.csv")
     return table
+
+
+def write_manifest(table: pd.DataFrame, path: Path) -> None:
+    """Write the fetched files' table as CSV without its ``source`` column, so the folder's
+    hash (data/raw in dvc.lock) is the same whether the files came from the mirror or upstream."""
+    with atomic_write(path) as tmp:
+        table.drop(columns="source").to_csv(tmp, index=False)

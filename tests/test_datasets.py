@@ -6,7 +6,8 @@ import pandas as pd
 import pytest
 
 from ptool import PtoolError
-from ptool.datasets import Dataset, fetch_dataset, git_blob_sha1, read_manifest, resolve_mirror
+from ptool.datasets import (Dataset, fetch_dataset, git_blob_sha1, read_manifest, resolve_mirror,
+                            write_manifest)
 
 DATASET = Dataset("fakeweb", "someone/FakeWeb", "0" * 40)
 FILES = {"a_3dwh.ply": b"ply\nformat ascii 1.0\nend_header\n", "labels.csv": b"a,0.1,2\n",
@@ -129,6 +130,12 @@ def test_download_from_upstream_verifies_and_records_404s(tmp_path):
         assert dict(zip(table.path, table.status)) == {"a_3dwh.ply": "ok", "labels.csv": "ok",
                                                        "b_3dwh.ply": "missing"}
         assert set(table.source[table.status == "ok"]) == {"upstream"}
+        mirror, _ = build_mirror(tmp_path / "m")
+        mirrored = fetch_dataset(DATASET, tmp_path / "raw_m", mirror, manifest=manifest)
+        assert set(mirrored.source[mirrored.status == "ok"]) == {"mirror"}
+        write_manifest(table, tmp_path / "upstream.csv")
+        write_manifest(mirrored, tmp_path / "mirror.csv")
+        assert (tmp_path / "upstream.csv").read_bytes() == (tmp_path / "mirror.csv").read_bytes()
         (served / "labels.csv").write_bytes(b"tampered\n")
         with pytest.raises(PtoolError, match="labels.csv: size"):
             fetch_dataset(dataset, tmp_path / "raw2", None, manifest=manifest)
