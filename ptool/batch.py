@@ -143,16 +143,46 @@ def _write_atomic(df: pd.DataFrame, path: Path) -> None:
             os.remove(tmp)
 
 
-SIMULATION_CODE = ("simulate.py", "sim", "ptools.py", "superquadric.py")
+def simulation_sources() -> list[Path]:
+    """The source files of this module, of the task worlds, and of every ptool module they
+    import, directly or not (the physics, the p-tool geometry, the task list, and the
+    aggregation here)."""
+    import ast
+    import importlib.util
+
+    from ptool.simulate import task_module
+    from ptool.tasks import TASKS
+
+    seen, todo = {}, [__name__] + [task_module(t).__name__ for t in TASKS]
+    while todo:
+        name = todo.pop()
+        try:
+            spec = importlib.util.find_spec(name)
+        except ModuleNotFoundError:  # `from module import name`: a name, not a submodule
+            continue
+        if name in seen or spec is None or not spec.origin or not spec.origin.endswith(".py"):
+            continue
+        seen[name] = Path(spec.origin)
+        package = name if spec.submodule_search_locations else name.rpartition(".")[0]
+        for node in ast.walk(ast.parse(seen[name].read_bytes())):
+            if isinstance(node, ast.Import):
+                todo += [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = importlib.util.resolve_name("." * node.level + (node.module or ""), package) \
+                    if node.level else node.module
+                todo += [base] + [f"{base}.{a.name}" for a in node.names]
+        todo = [t for t in todo if t.split(".")[0] == __name__.split(".")[0]]
+    return sorted(seen.values())
 
 
 def code_fingerprint() -> str:
-    """sha256 of the source of the modules a run depends on: changed physics, stale chunks."""
-    root = Path(__file__).parent
-    h = hashlib.sha256()
-    for name in SIMULATION_CODE:
-        for path in sorted((root / name).rglob("*.py")) if (root / name).is_dir() else [root / name]:
-            h.update(path.read_bytes())
+    """sha256 of every source file a run depends on (`simulation_sources`) and of the pybullet
+    version: changed physics, aggregation or engine, stale chunks."""
+    from importlib.metadata import version
+
+    h = hashlib.sha256(f"pybullet {version('pybullet')}".encode())
+    for path in simulation_sources():
+        h.update(hashlib.sha256(path.read_bytes()).digest())
     return h.hexdigest()
 
 

@@ -88,27 +88,34 @@ def train_scw(descriptors: dict[str, np.ndarray], labels: pd.DataFrame, n_ideal:
 
 
 def _assess_one(item: tuple) -> list[dict]:
-    """Our rating and pose for every task of one test tool (runs in a worker process)."""
+    """Our rating and pose for every task of one test tool (runs in a worker process). A tool
+    whose cloud cannot be assessed is rated 1 for every task; a task whose choice fails is rated
+    1 alone, with its error, and leaves the other tasks' ratings as they are."""
     dataset, tool, path, mass_kg, tasks, models_dir, use_given, seed = item
-    rows = []
     try:
         cloud = load_cloud(path)
         segments = cloud.segments if use_given else None
         models = {task: load_task_model(task, models_dir) for task in tasks}
         cands = candidates(Cloud(cloud.points, cloud.normals), mass_kg, segments, seed, name=tool)
-        shown = display_indices(len(cloud))
-        for task in tasks:
-            a = choose(cands, models[task])
-            d = a.to_dict()
-            parts = part_labels(len(cloud), a.grasp_indices, a.action_indices)[shown]
-            rows.append({"dataset": dataset, "tool": tool, "task": task, "ours": a.rating,
-                         "value": a.value, "std": a.std, "candidates": a.candidates,
-                         "grasp_points": len(a.grasp_indices), "action_points": len(a.action_indices),
-                         **{c: d[c] for c in POSE_COLUMNS}, "parts_shown": parts.tolist(),
-                         "error": ""})
     except PtoolError as exc:
-        rows = [{"dataset": dataset, "tool": tool, "task": t, "ours": 1, "error": str(exc)}
+        return [{"dataset": dataset, "tool": tool, "task": t, "ours": 1, "error": str(exc)}
                 for t in tasks]
+    shown = display_indices(len(cloud))
+    rows = []
+    for task in tasks:
+        try:
+            a = choose(cands, models[task])
+        except PtoolError as exc:
+            rows.append({"dataset": dataset, "tool": tool, "task": task, "ours": 1,
+                         "error": str(exc)})
+            continue
+        d = a.to_dict()
+        parts = part_labels(len(cloud), a.grasp_indices, a.action_indices)[shown]
+        rows.append({"dataset": dataset, "tool": tool, "task": task, "ours": a.rating,
+                     "value": a.value, "std": a.std, "candidates": a.candidates,
+                     "grasp_points": len(a.grasp_indices), "action_points": len(a.action_indices),
+                     **{c: d[c] for c in POSE_COLUMNS}, "parts_shown": parts.tolist(),
+                     "error": ""})
     return rows
 
 
