@@ -23,7 +23,6 @@ import logging
 import os
 import resource
 import sys
-import tempfile
 import warnings
 from pathlib import Path
 
@@ -31,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from ptool.errors import PtoolError
+from ptool.io import atomic_write
 from ptool.simulate import DEFAULT_TRIALS, simulate_run
 from ptool.tasks import check_task
 from ptool.sim.tool_body import KINDS, validate_vector
@@ -133,14 +133,8 @@ def _record(label, task, values, reasons) -> dict:
 
 
 def _write_atomic(df: pd.DataFrame, path: Path) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp_" + path.name, suffix=".parquet")
-    os.close(fd)
-    try:
+    with atomic_write(path) as tmp:
         df.to_parquet(tmp, index=False)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 def simulation_sources() -> list[Path]:
@@ -264,9 +258,8 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
             old.unlink()
         mpath.unlink()
     if not mpath.exists():
-        tmp = mpath.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
-        os.replace(tmp, mpath)
+        with atomic_write(mpath) as tmp:
+            tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
 
     n_chunks = (len(table) + chunk_size - 1) // chunk_size
     paths = [out / f"chunk_{k:05d}.parquet" for k in range(n_chunks)]

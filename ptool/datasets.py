@@ -135,9 +135,8 @@ def fetch_dataset(dataset: Dataset, out_dir: Path, mirror: Path | None,
         if problem:
             refused.append(f"{dataset.name}/{entry.path}: {problem}")
             continue
-        tmp = target / f".{entry.path}.tmp"
-        tmp.write_bytes(data)
-        os.replace(tmp, target / entry.path)
+        with atomic_write(target / entry.path) as tmp:
+            tmp.write_bytes(data)
         rows.append(row | {"status": "ok", "source": "mirror" if source_dir else "upstream",
                            "size_bytes": len(data)})
     if refused:

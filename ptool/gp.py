@@ -48,6 +48,7 @@ from scipy.linalg import blas, lapack, solve_triangular
 from scipy.optimize import minimize
 
 from ptool.errors import PtoolError
+from ptool.io import atomic_write
 
 __all__ = ["TaskFunction"]
 
@@ -60,8 +61,8 @@ _BLOCK_ROWS = 512  # row block for element-wise passes (bounds temporaries to 51
 
 def _write_npz(path, arrays):
     """An ``.npz`` that ``np.load`` reads, with fixed entry timestamps (``np.savez`` stamps the
-    current time), so the same model always gives the same bytes."""
-    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_STORED) as archive:
+    current time), so the same model always gives the same bytes; written atomically."""
+    with atomic_write(path) as tmp, zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_STORED) as archive:
         for name, array in arrays.items():
             info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
             with archive.open(info, "w", force_zip64=True) as fh:

@@ -233,7 +233,7 @@ def atomic_write(path: str | Path):
     """
     path = Path(path)
     try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}")
     except OSError as exc:
         raise PtoolError(f"{path}: cannot write there ({exc.strerror}); check the folder exists "
                          "and is writable") from exc

@@ -13,6 +13,7 @@ import numpy as np
 from .calibration import ratings_from_thresholds
 from .errors import PtoolError
 from .gp import TaskFunction
+from .io import atomic_write
 from .tasks import check_task
 from .paths import repo_root
 
@@ -40,7 +41,8 @@ class TaskModel:
         meta = {"task": self.task, "thresholds": [float(t) for t in self.thresholds],
                 "ideal_vector": [float(v) for v in self.ideal_vector],
                 "ideal_kinds": list(self.ideal_kinds)}
-        (folder / f"{self.task}.json").write_text(json.dumps(meta, indent=1) + "\n")
+        with atomic_write(folder / f"{self.task}.json") as tmp:
+            tmp.write_text(json.dumps(meta, indent=1) + "\n")
 
 
 def default_models_dir() -> Path:

@@ -15,6 +15,7 @@ from pathlib import Path
 import nbformat
 
 from .errors import PtoolError
+from .io import atomic_write
 from .paths import repo_root
 
 KERNEL = "python3"
@@ -106,9 +107,8 @@ def _record_time(report_name: str, seconds: float, ok: bool) -> None:
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+    with atomic_write(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
 
 
 def _restore_env(old: dict) -> None:

@@ -13,6 +13,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from .io import atomic_write
+
 STYLE = """body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;font-size:0.9em;margin:0.5em 0 1.5em}
 td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f3f3}
@@ -45,7 +47,8 @@ def write_plotly_js(folder: Path) -> None:
     """Write plotly's script beside the page, so the 3D views work without a network."""
     from plotly.offline import get_plotlyjs
 
-    (folder / "plotly.min.js").write_text(get_plotlyjs(), encoding="utf-8")
+    with atomic_write(folder / "plotly.min.js") as tmp:
+        tmp.write_text(get_plotlyjs(), encoding="utf-8")
 
 
 def build_index(path: Path, sections: list[tuple[str, str]], stage_reports: list[str]) -> None:
@@ -55,7 +58,8 @@ def build_index(path: Path, sections: list[tuple[str, str]], stage_reports: list
     page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>ptool: reproduced results"
             f"</title><style>{STYLE}</style></head><body><h1>ptool: reproduced results</h1>"
             f"{body}<h2>Stage reports</h2><ul>{links}</ul></body></html>\n")
-    path.write_text(page, encoding="utf-8")
+    with atomic_write(path) as tmp:
+        tmp.write_text(page, encoding="utf-8")
 
 
 def table_html(table: pd.DataFrame) -> str:

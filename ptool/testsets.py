@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from .errors import PtoolError
-from .io import Cloud, load_cloud, save_ply
+from .io import Cloud, atomic_write, load_cloud, save_ply
 from .paths import repo_root
 from .progress import progress
 
@@ -55,7 +55,8 @@ def artec_masses(raw_dir: Path) -> dict:
 
 def _write_index(rows: list[dict], folder: Path) -> pd.DataFrame:
     index = pd.DataFrame(rows, columns=INDEX_COLUMNS).sort_values("tool").reset_index(drop=True)
-    index.to_csv(folder / "index.csv", index=False, float_format="%.6g")
+    with atomic_write(folder / "index.csv") as tmp:
+        index.to_csv(tmp, index=False, float_format="%.6g")
     return index
 
 
