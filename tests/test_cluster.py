@@ -1,0 +1,78 @@
+"""simulate_many on a real Dask cluster: a ``dask scheduler`` and two ``dask worker`` processes
+on localhost, one worker killed mid-batch; the batch completes with the local run's results."""
+import os
+import signal
+import socket
+import subprocess
+import threading
+import time
+
+import pandas as pd
+import pytest
+
+from ptool.batch import simulate_many
+from test_batch import CHUNK, N_PTOOLS, TRIALS, ptools
+
+TASK = "rolling_dough"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start(venv_bin, repo_root, *args) -> subprocess.Popen:
+    env = os.environ | {"PYTHONPATH": str(repo_root)}
+    return subprocess.Popen([str(venv_bin / "dask"), *args], env=env, cwd=repo_root,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+
+
+@pytest.fixture
+def cluster(venv_bin, repo_root):
+    """(scheduler address, [worker processes]): the README's cluster section, on localhost."""
+    from distributed import Client
+
+    address = f"tcp://127.0.0.1:{free_port()}"
+    procs = [start(venv_bin, repo_root, "scheduler", "--host", "127.0.0.1", "--port",
+                   address.rsplit(":", 1)[1], "--dashboard-address", ":0")]
+    procs += [start(venv_bin, repo_root, "worker", address, "--nworkers", "1", "--nthreads", "1",
+                    "--dashboard-address", ":0") for _ in range(2)]
+    try:
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=90)
+        yield address, procs[1:]
+    finally:
+        for proc in procs:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+def test_batch_survives_a_killed_worker(cluster, tmp_path):
+    address, workers = cluster
+    out = tmp_path / "sim"
+    n_chunks = N_PTOOLS // CHUNK
+    killed = {}
+
+    def kill_after_first_chunk():
+        deadline = time.time() + 120
+        while time.time() < deadline and not list(out.glob("chunk_*.parquet")):
+            time.sleep(0.02)
+        killed["chunks_done"] = len(list(out.glob("chunk_*.parquet")))
+        os.killpg(workers[0].pid, signal.SIGKILL)  # the worker and its nanny: a lost machine
+        workers[0].wait()
+
+    killer = threading.Thread(target=kill_after_first_chunk)
+    killer.start()
+    on_cluster = simulate_many(ptools(), TASK, trials=TRIALS, out_dir=out, chunk_size=CHUNK,
+                               scheduler=address, progress=False)
+    killer.join()
+    assert 1 <= killed["chunks_done"] < n_chunks, "the worker should be killed mid-batch"
+    assert workers[0].poll() is not None and workers[1].poll() is None
+    assert len(list(out.glob("chunk_*.parquet"))) == n_chunks
+    local = simulate_many(ptools(), TASK, trials=TRIALS, out_dir=tmp_path / "local",
+                          chunk_size=CHUNK, scheduler="sync", progress=False)
+    on_cluster.attrs, local.attrs = {}, {}
+    pd.testing.assert_frame_equal(on_cluster, local)
