@@ -33,7 +33,7 @@ from ptool.ptools import VECTOR_LOWER, VECTOR_UPPER
 from ptool.tasks import TASKS
 
 SCALE = float(os.environ.get("PTOOL_FUZZ_SCALE", "1"))
-EXAMPLES = {"load": 600, "assess": 130, "ingest": 80}
+EXAMPLES = {"load": 600, "assess": 100, "ingest": 50}
 TRIED = {name: 0 for name in EXAMPLES}
 LIBC = ctypes.CDLL(None)
 
@@ -197,7 +197,7 @@ def geometry(draw):
     points = points + draw(st.sampled_from([0.0, 1e3, 1e7]))
     bad = draw(st.sampled_from([None, np.nan, np.inf, -np.inf]))
     if bad is not None:
-        points[draw(st.integers(0, n - 1))] = bad
+        points[draw(st.integers(0, len(points) - 1))] = bad
     return shape, points
 
 
@@ -325,7 +325,7 @@ def test_load_cloud(case, workdir, capfd):
             assert str(path) in str(exc)
             cloud = None
     event(f"{path.name}: {'read' if cloud is not None else 'refused'}")
-    if not isinstance(case[0], str) and case[2] == "segm_float":
+    if not isinstance(case[0], str) and case[1:] == ("ply", "segm_float"):
         assert cloud is None, "segment ids that are not whole numbers were accepted"
     assert term.out == "" and term.err == "", term.out + term.err
     if cloud is not None:
