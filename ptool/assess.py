@@ -25,6 +25,7 @@ import pandas as pd
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from .calibration import ratings_from_thresholds
 from .errors import PtoolError
 from .extraction import cloud_to_ptool, extract_ptools
 from .io import Cloud, validated
@@ -197,8 +198,10 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
 def choose(cands: Candidates, model: TaskModel) -> Assessment:
     """The best candidate p-tool for ``model``'s task, and its grasp pose."""
     X = cands.table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
-    value, std, rating = model.predict(X)
+    value = model.gp.predict(X)                # the std of the chosen p-tool only, below
     best = int(np.argmax(value))
+    _, std = model.gp.predict(X[best:best + 1], return_std=True)
+    rating = ratings_from_thresholds(value[best:best + 1], model.thresholds)
     row = cands.table.iloc[best]
     ptool = cands.ptools[best]
     labels = cands.labelings[int(row.labeling)]
@@ -209,8 +212,8 @@ def choose(cands: Candidates, model: TaskModel) -> Assessment:
     frame = SimpleNamespace(action_center=ptool.action.center, action_axis=action_axis)
     to_task = task_rotation(frame, model.task) @ rotation
     return Assessment(
-        task=model.task, rating=int(rating[best]), value=float(value[best]),
-        std=float(std[best]), ptool=ptool,
+        task=model.task, rating=int(rating[0]), value=float(value[best]),
+        std=float(std[0]), ptool=ptool,
         grasp_indices=np.flatnonzero(labels == row.grasp_segment),
         action_indices=np.flatnonzero(labels == row.action_segment),
         grasp_center=back @ (np.zeros(3) - offset), grasp_axis=back[:, 2],

@@ -32,15 +32,20 @@ the result against finite differences and against scikit-learn's own gradient.
 Memory: two ``(n, n)`` float64 buffers while fitting (400 MB at n = 5000), one ``(n, n)``
 Cholesky factor kept for predictive standard deviations.
 
-Saved models are one ``.npz`` file of plain arrays plus a JSON header (no pickle).
+Saved models are one ``.npz`` file of plain arrays plus a JSON header (no pickle). Loading
+one factorises its kernel matrix (about a second at n = 5000), so the factor and ``alpha`` are
+kept in a cache folder (``$PTOOL_CACHE_DIR``, else ``~/.cache/ptool``; 200 MB per model at
+n = 5000) under the sha256 of the model file, and later loads read them instead.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
 import zipfile
+from pathlib import Path
 from contextlib import nullcontext
 
 import numpy as np
@@ -193,6 +198,37 @@ def _factorise(X, y, theta):
             "(duplicate samples with a tiny noise variance?); raise noise_variance_bounds[0]"
         )
     alpha, _ = lapack.dpotrs(U, y, lower=0)
+    return U, alpha
+
+
+CACHE_ENV = "PTOOL_CACHE_DIR"
+
+
+def _cache_file(key: str) -> Path:
+    folder = os.environ.get(CACHE_ENV) or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "ptool")
+    return Path(folder) / f"gp-factor-{key}.npz"
+
+
+def _cached_factorise(X, y, theta, key: str):
+    """`_factorise`, through the cache file of the model whose bytes hash to ``key``. A missing,
+    unreadable or mismatched cache file is recomputed; a cache that cannot be written is skipped."""
+    path = _cache_file(key)
+    n = len(y)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            U, alpha = np.asfortranarray(z["U"]), z["alpha"]
+        if U.shape == (n, n) and alpha.shape == (n,) and U.dtype == alpha.dtype == np.float64:
+            return U, alpha
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile):
+        pass
+    U, alpha = _factorise(X, y, theta)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_write(path) as tmp:
+            np.savez(tmp, U=U, alpha=alpha)
+    except (OSError, PtoolError):
+        pass
     return U, alpha
 
 
@@ -415,11 +451,13 @@ class TaskFunction:
         return minimize(fun, start, jac=True, method="L-BFGS-B", bounds=bounds,
                         options={"maxiter": int(self.max_iter), "maxcor": _LBFGS_MEMORY})
 
-    def _set_training(self, Xs, ys, theta):
+    def _set_training(self, Xs, ys, theta, cache_key=None):
         self.X_train_ = np.ascontiguousarray(Xs)
         self.y_train_ = np.ascontiguousarray(ys)
         self.theta_ = np.asarray(theta, dtype=np.float64).copy()
-        self._U, self._alpha = _factorise(self.X_train_, self.y_train_, self.theta_)
+        factorise = _factorise if cache_key is None else (
+            lambda *a: _cached_factorise(*a, cache_key))
+        self._U, self._alpha = factorise(self.X_train_, self.y_train_, self.theta_)
         n = len(ys)
         self.log_marginal_likelihood_value_ = float(
             -0.5 * ys @ self._alpha - np.sum(np.log(np.diagonal(self._U))) - 0.5 * n * _LOG_2PI
@@ -621,6 +659,8 @@ class TaskFunction:
         obj.n_iter_ = int(meta.get("n_iter", 0))
         obj.n_fev_ = int(meta.get("n_fev", 0))
         obj.optimizer_runs_ = []
+        with open(path, "rb") as fh:
+            key = hashlib.file_digest(fh, "sha256").hexdigest()
         with _threads(obj.n_threads):
-            obj._set_training(arrays["X_train"], arrays["y_train"], arrays["theta"])
+            obj._set_training(arrays["X_train"], arrays["y_train"], arrays["theta"], key)
         return obj

@@ -8,6 +8,12 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 
 
+@pytest.fixture(scope="session", autouse=True)
+def gp_cache(tmp_path_factory):
+    """Task-function factors cached in a temporary folder, not the user's ~/.cache."""
+    os.environ["PTOOL_CACHE_DIR"] = str(tmp_path_factory.mktemp("gp-cache"))
+
+
 @pytest.fixture(scope="session")
 def repo_root() -> Path:
     return ROOT

@@ -174,3 +174,26 @@ def test_chunk_digest_covers_worlds_aggregation_tasks_and_pybullet(monkeypatch):
     monkeypatch.setattr(importlib.metadata, "version",
                         lambda name: "0.0" if name == "pybullet" else real(name))
     assert batch.code_fingerprint() != before
+
+
+def test_task_function_factor_is_cached_and_a_bad_cache_recomputed(tmp_path, monkeypatch):
+    from ptool import gp as gp_module
+
+    monkeypatch.setenv("PTOOL_CACHE_DIR", str(tmp_path / "cache"))
+    rng = np.random.default_rng(1)
+    X = rng.uniform(0, 1, (30, 3))
+    TaskFunction(optimize=False).fit(X, X[:, 0]).save(tmp_path / "m.npz")
+    first = TaskFunction.load(tmp_path / "m.npz")
+    (cached,) = (tmp_path / "cache").iterdir()
+    calls = []
+    monkeypatch.setattr(gp_module, "_factorise", lambda *a: calls.append(1) or (None, None))
+    second = TaskFunction.load(tmp_path / "m.npz")
+    assert calls == []
+    Xq = rng.uniform(0, 1, (5, 3))
+    for a, b in zip(first.predict(Xq, return_std=True), second.predict(Xq, return_std=True)):
+        np.testing.assert_array_equal(a, b)
+    monkeypatch.undo()
+    monkeypatch.setenv("PTOOL_CACHE_DIR", str(tmp_path / "cache"))
+    cached.write_bytes(b"not a cache")
+    third = TaskFunction.load(tmp_path / "m.npz")
+    np.testing.assert_array_equal(first.predict(Xq), third.predict(Xq))
