@@ -7,7 +7,7 @@ from pathlib import Path
 
 
 def main(argv: list[str]) -> None:
-    names = sorted(m.name for m in pkgutil.iter_modules([str(Path(__file__).parent))
+    names = sorted(m.name for m in pkgutil.iter_modules([str(Path(__file__).parent)])
                    if m.name.startswith("bench_"))
     chosen = [f"bench_{a}" for a in argv] or names
     for name in chosen:
