@@ -204,29 +204,30 @@ def _factorise(X, y, theta):
 CACHE_ENV = "PTOOL_CACHE_DIR"
 
 
-def _cache_file(key: str) -> Path:
-    folder = os.environ.get(CACHE_ENV) or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "ptool")
-    return Path(folder) / f"gp-factor-{key}.npz"
+def _cache_files(key: str) -> tuple[Path, Path]:
+    folder = Path(os.environ.get(CACHE_ENV) or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "ptool"))
+    return folder / f"gp-factor-{key}.U.npy", folder / f"gp-factor-{key}.alpha.npy"
 
 
 def _cached_factorise(X, y, theta, key: str):
     """`_factorise`, through the cache file of the model whose bytes hash to ``key``. A missing,
     unreadable or mismatched cache file is recomputed; a cache that cannot be written is skipped."""
-    path = _cache_file(key)
+    paths = _cache_files(key)
     n = len(y)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            U, alpha = np.asfortranarray(z["U"]), z["alpha"]
-        if U.shape == (n, n) and alpha.shape == (n,) and U.dtype == alpha.dtype == np.float64:
-            return U, alpha
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile):
+    try:  # U memory-mapped: a prediction reads only the pages it needs
+        U, alpha = (np.load(p, mmap_mode="r", allow_pickle=False) for p in paths)
+        if U.shape == (n, n) and alpha.shape == (n,) and U.dtype == alpha.dtype == np.float64 \
+                and U.flags.f_contiguous:
+            return U, np.array(alpha)
+    except (OSError, ValueError):
         pass
     U, alpha = _factorise(X, y, theta)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with atomic_write(path) as tmp:
-            np.savez(tmp, U=U, alpha=alpha)
+        paths[0].parent.mkdir(parents=True, exist_ok=True)
+        for path, array in zip(paths, (U, alpha)):
+            with atomic_write(path) as tmp:
+                np.save(tmp, array, allow_pickle=False)
     except (OSError, PtoolError):
         pass
     return U, alpha

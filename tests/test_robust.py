@@ -184,7 +184,8 @@ def test_task_function_factor_is_cached_and_a_bad_cache_recomputed(tmp_path, mon
     X = rng.uniform(0, 1, (30, 3))
     TaskFunction(optimize=False).fit(X, X[:, 0]).save(tmp_path / "m.npz")
     first = TaskFunction.load(tmp_path / "m.npz")
-    (cached,) = (tmp_path / "cache").iterdir()
+    cached = sorted((tmp_path / "cache").iterdir())
+    assert {p.name.split(".", 1)[1] for p in cached} == {"U.npy", "alpha.npy"}
     calls = []
     monkeypatch.setattr(gp_module, "_factorise", lambda *a: calls.append(1) or (None, None))
     second = TaskFunction.load(tmp_path / "m.npz")
@@ -194,6 +195,7 @@ def test_task_function_factor_is_cached_and_a_bad_cache_recomputed(tmp_path, mon
         np.testing.assert_array_equal(a, b)
     monkeypatch.undo()
     monkeypatch.setenv("PTOOL_CACHE_DIR", str(tmp_path / "cache"))
-    cached.write_bytes(b"not a cache")
+    for path in cached:
+        path.write_bytes(b"not a cache")
     third = TaskFunction.load(tmp_path / "m.npz")
     np.testing.assert_array_equal(first.predict(Xq), third.predict(Xq))
