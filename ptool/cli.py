@@ -1,6 +1,7 @@
 """The ``ptool`` command line. Errors a user can cause print one line and exit non-zero."""
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 import yaml
@@ -120,11 +121,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"ptool: warning: {'; '.join(str(message).splitlines())}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as exit_:  # usage errors (one line, see Parser) and --help
         return int(exit_.code or 0)
+    shown, warnings.showwarning = warnings.showwarning, _one_line_warning
     try:
         args.run(args)
     except PtoolError as exc:
@@ -133,6 +139,8 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("ptool: interrupted", file=sys.stderr)
         return 130
+    finally:
+        warnings.showwarning = shown
     return 0
 
 

@@ -7,6 +7,7 @@ mesh into an evenly sampled cloud when the vertices are too sparse).
 """
 import os
 import tempfile
+import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -97,7 +98,9 @@ def validated(cloud: Cloud, name: str) -> Cloud:
 
 def _read_ply(path: Path) -> Cloud:
     try:
-        ply = PlyData.read(str(path))
+        with warnings.catch_warnings():  # plyfile's warnings on a bad file: our error says it
+            warnings.simplefilter("ignore")
+            ply = PlyData.read(str(path))
         vertex = ply["vertex"]
         names = vertex.data.dtype.names
         points = np.column_stack([vertex[c] for c in "xyz"]).astype(np.float64)
@@ -142,8 +145,12 @@ def _read_o3d_points(path: Path) -> Cloud:
     import open3d as o3d
 
     fmt = "xyz" if path.suffix.lower() in (".xyz", ".pts") else "auto"
-    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
-        pcd = o3d.io.read_point_cloud(str(path), format=fmt)
+    try:
+        with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+            pcd = o3d.io.read_point_cloud(str(path), format=fmt)
+    except (MemoryError, RuntimeError) as exc:  # e.g. a header announcing 10^15 points
+        raise PtoolError(f"{path}: cannot read it ({type(exc).__name__}: {exc}); the file may "
+                         "be corrupt") from exc
     if not pcd.has_points():
         raise PtoolError(f"{path}: no points could be read; check the file is a valid "
                          f"{path.suffix} point cloud")
@@ -154,8 +161,13 @@ def _read_o3d_points(path: Path) -> Cloud:
 def _read_o3d_mesh(path: Path) -> Cloud:
     import open3d as o3d
 
-    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
-        mesh = o3d.io.read_triangle_mesh(str(path))
+    if path.suffix.lower() == ".off":  # Open3D's OFF reader crashes on some corrupt files
+        vertices, faces = _parse_off(path)
+        mesh = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(vertices),
+                                         o3d.utility.Vector3iVector(faces.astype(np.int32)))
+    else:
+        with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+            mesh = o3d.io.read_triangle_mesh(str(path))
     if not mesh.has_vertices():
         raise PtoolError(f"{path}: no mesh could be read (no vertices, or vertices without "
                          f"faces); check it is a valid {path.suffix} mesh, or save bare points "
@@ -163,6 +175,42 @@ def _read_o3d_mesh(path: Path) -> Cloud:
     mesh.remove_duplicated_vertices()
     faces = np.asarray(mesh.triangles, dtype=np.int64) if mesh.has_triangles() else None
     return Cloud(np.asarray(mesh.vertices, dtype=np.float64), None, faces)
+
+
+def _parse_off(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (n, 3) float64 and fan-triangulated faces (k, 3) int64 of an ASCII OFF file
+    (any header variant: OFF, COFF, NOFF, ...; extra per-vertex or per-face values ignored)."""
+    def fail(problem):
+        return PtoolError(f"{path}: cannot read OFF ({problem}); the file may be truncated or corrupt")
+
+    try:
+        text = path.read_text(encoding="ascii")
+    except UnicodeDecodeError as exc:
+        raise fail(f"non-ASCII byte at position {exc.start}") from exc
+    lines = [line.split("#")[0].split() for line in text.splitlines()]
+    lines = [words for words in lines if words]
+    if lines and lines[0][0].isalpha():
+        keyword = lines[0].pop(0)
+        if not keyword.endswith("OFF"):
+            raise fail(f"header keyword {keyword!r}")
+        if not lines[0]:
+            lines.pop(0)
+    try:
+        n_vertices, n_faces = int(lines[0][0]), int(lines[0][1])
+        if n_vertices < 0 or n_faces < 0 or len(lines) < 1 + n_vertices + n_faces:
+            raise fail(f"{len(lines) - 1} data lines for {n_vertices} vertices and {n_faces} faces")
+        vertices = np.array([[float(v) for v in words[:3]] for words in lines[1:1 + n_vertices]])
+        polygons = [[int(v) for v in words[1:1 + int(words[0])]]
+                    for words in lines[1 + n_vertices:1 + n_vertices + n_faces]]
+    except (IndexError, ValueError) as exc:
+        raise fail(str(exc)) from exc
+    if vertices.shape != (n_vertices, 3):
+        raise fail("a vertex line has fewer than 3 coordinates")
+    polygons = [p for p in polygons if len(p) >= 3]
+    faces = _triangulate(polygons) if polygons else np.zeros((0, 3), dtype=np.int64)
+    if len(faces) and (faces.min() < 0 or faces.max() >= n_vertices):
+        raise fail(f"faces index vertices outside 0..{n_vertices - 1}")
+    return vertices.reshape(-1, 3), faces
 
 
 def sample_surface(cloud: Cloud, n: int, seed: int = 0) -> Cloud:

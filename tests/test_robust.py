@@ -137,6 +137,30 @@ def test_float_segment_ids_must_be_whole(tmp_path, values, ok):
             load_cloud(path)
 
 
+OFF = "OFF\n# a tetrahedron\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n4 0 1 3 2 9 9 9\n"
+
+
+def test_off_is_read_with_polygons_fanned(tmp_path):
+    path = tmp_path / "t.off"
+    path.write_text(OFF)
+    cloud = load_cloud(path)
+    np.testing.assert_array_equal(cloud.points, [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    np.testing.assert_array_equal(cloud.faces, [[0, 1, 2], [0, 1, 3], [0, 3, 2]])
+
+
+@pytest.mark.parametrize("text, message", [
+    (OFF.replace("3 0 1 2", "\xd7 0 1 2"), "non-ASCII"),      # crashed Open3D's reader
+    (OFF.replace("3 0 1 2", "3 0 1 7"), "outside 0..3"),
+    (OFF.replace("4 2 0", "4 9 0"), "data lines"),
+    (OFF.replace("OFF", "OOPS"), "header keyword"),
+    (OFF.replace("1 0 0\n", "1 x 0\n"), "could not convert")])
+def test_corrupt_off_is_refused(tmp_path, text, message):
+    path = tmp_path / "t.off"
+    path.write_bytes(text.encode("latin-1"))
+    with pytest.raises(PtoolError, match=message):
+        load_cloud(path)
+
+
 # ----------------------------------------------------------------------------- notes left open
 
 def test_one_failed_task_keeps_the_others_ratings(tmp_path, models, monkeypatch):
