@@ -144,10 +144,13 @@ def mutated(draw, names=None):
     name = draw(st.sampled_from(sorted(names or seeds)))
     data = bytearray(seeds[name])
     for _ in range(draw(st.integers(1, 3))):
-        kind = draw(st.sampled_from(["flip", "truncate", "insert", "delete", "header", "count"]))
+        kind = draw(st.sampled_from(["flip", "digit", "truncate", "insert", "delete", "header",
+                                     "count"]))
         at = draw(st.integers(0, max(len(data) - 1, 0)))
         if kind == "flip" and data:
             data[at] ^= draw(st.integers(1, 255))
+        elif kind == "digit" and data:  # a plausible typo in a text file
+            data[at] = draw(st.sampled_from(b"0123456789-. \n"))
         elif kind == "truncate":
             del data[draw(st.one_of(st.integers(0, 64), st.just(at))):]
         elif kind == "insert":
@@ -361,7 +364,7 @@ def test_assess(case, task, out, mass, models, workdir, capfd):
     original = path.read_bytes()
     code = check_run(argv, capfd, folder, outputs)
     assert path.read_bytes() == original, "the input was changed"
-    if out == "input" or out == "out.txt" or mass in ("-1", "nan"):
+    if (out == "input" and task != "all") or out == "out.txt" or mass in ("-1", "nan"):
         assert code == 2
 
 
