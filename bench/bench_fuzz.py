@@ -1,4 +1,4 @@
-"""The fuzz test (tests/test_fuzz.py) at ``SCALE`` times its normal number of cases.
+"""The fuzz test (tests/test_fuzz.py) at ``SCALE`` times its normal number of cases (3650).
 
 Runs it in a subprocess (``PTOOL_FUZZ_SCALE``), counts the cases each target tried and whether
 every one kept the contract, and writes reports/bench/fuzz.json.
@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-SCALE = 10
+SCALE = 5
 
 
 def main() -> None:

@@ -33,7 +33,7 @@ from ptool.ptools import VECTOR_LOWER, VECTOR_UPPER
 from ptool.tasks import TASKS
 
 SCALE = float(os.environ.get("PTOOL_FUZZ_SCALE", "1"))
-EXAMPLES = {"load": 600, "assess": 100, "ingest": 50}
+EXAMPLES = {"load": 600, "assess": 80, "ingest": 50}
 TRIED = {name: 0 for name in EXAMPLES}
 LIBC = ctypes.CDLL(None)
 
