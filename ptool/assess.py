@@ -40,6 +40,7 @@ MAX_SEGMENTATIONS = 3        # automatic segmentations tried, best first
 SEED_CUTS = 10
 SEED_POINTS = 800            # points a seed segmentation is fitted on (coarse alternatives)
 MIN_POINTS = 10
+MIN_WIDTH_M = 1e-4           # rms distance from the main axis below which the points are a line
 MAX_EXTENT_M = 3.0           # a tool longer than this is in centimetres or millimetres
 CM_EXTENT = 60.0             # ... in centimetres up to this many units, else millimetres
 
@@ -122,6 +123,10 @@ def clean_points(cloud_or_points, name: str = "cloud") -> tuple[np.ndarray, list
         unit, factor = ("centimetres", 100.0) if extent <= CM_EXTENT else ("millimetres", 1000.0)
         points = points / factor
         notes.append(f"coordinates look like {unit} (extent {extent:.4g}); divided by {factor:g}")
+    across = np.linalg.svd(points - points.mean(0), compute_uv=False)[1] / np.sqrt(len(points))
+    if across < MIN_WIDTH_M:  # a sheet is a tool (see segmentation.orient_away); a line is not
+        raise PtoolError(f"{name}: all points lie on one line ({across:.2g} m across it); a tool "
+                         "needs some width: give a scan of its surface")
     return points, notes
 
 

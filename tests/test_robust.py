@@ -53,6 +53,14 @@ def test_flat_sheet_is_assessed(tmp_path, capsys, models):
     assert out.count("rating") == len(TASKS)
 
 
+def test_a_line_of_points_is_refused_with_the_reason(tmp_path, capsys, models):
+    path = tmp_path / "line.ply"
+    save_ply(Cloud(np.outer(np.linspace(-0.1, 0.1, 200), [1.0, 0.2, 0.0])), path)
+    code = main(["assess", str(path), "--task", "hammering_nail", "--mass", "0.1",
+                 "--models", str(models)])
+    assert code == 2 and "lie on one line" in capsys.readouterr().err
+
+
 # ----------------------------------------------------------------------------- user's data
 
 def test_out_equal_to_the_input_is_refused_and_the_input_kept(tmp_path, capsys, models):
