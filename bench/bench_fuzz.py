@@ -29,7 +29,7 @@ def main() -> None:
     report = {"scale": SCALE, "cases_tried": tried, "total_cases": sum(tried.values()),
               "all_kept_the_contract": run.returncode == 0, "wall_s": round(wall, 1),
               "cpus": os.cpu_count(), "load_average_start": load, "load_average_end": os.getloadavg(),
-              "pytest_summary": run.stdout.strip().splitlines()[-1:]}
+              "pytest_returncode": run.returncode}
     out = ROOT / "reports" / "bench" / "fuzz.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=1) + "\n")
