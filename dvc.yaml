@@ -93,6 +93,7 @@ stages:
         - ptool/reporting/sim_figures.py
         - ptool/reporting/style.py
         - ptool/sim
+        - ptool/sources.py
         - ptool/tasks.py
       params:
         - simulate
@@ -198,6 +199,7 @@ stages:
         - ptool/reporting/learning_figures.py
         - ptool/reporting/style.py
         - ptool/sim
+        - ptool/sources.py
         - ptool/tasks.py
       params:
         - learning
@@ -258,6 +260,7 @@ stages:
       - ptool/reporting/__init__.py
       - ptool/reporting/validation_figures.py
       - ptool/sim
+      - ptool/sources.py
       - ptool/tasks.py
     params:
       - validate

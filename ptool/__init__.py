@@ -6,7 +6,7 @@ in PyBullet), `ptool.learning` (calibration, augmentation, balancing, Gaussian-p
 functions), `ptool.assessment` (our method and ScW on a new cloud), `ptool.evaluation` (rating
 the test tools, Tables I-III), `ptool.data` (datasets, labels, test sets, ingesting web models),
 `ptool.reporting` (figures, the index page) and `ptool.pipeline` (the notebook runner), over a
-small core (`errors`, `tasks`, `io`, `paths`, `progress`).
+small core (`errors`, `tasks`, `io`, `paths`, `progress`, `sources`).
 
 The public names below are imported on first use, so ``import ptool`` (or any one
 subpackage) does not load the rest of the package.

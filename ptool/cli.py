@@ -1,6 +1,7 @@
 """The ``ptool`` command line. Errors a user can cause print one line and exit non-zero."""
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 import yaml
@@ -31,34 +32,46 @@ MESH_SAMPLE_POINTS = 20_000
 def _assess(args: argparse.Namespace) -> None:
     import json
 
-    from ptool.assessment.assess import assess
-    from ptool.io import load_cloud, sample_surface, save_ply
+    from ptool.assessment.assess import assess, check_mass
+    from ptool.io import check_output, load_cloud, quiet_open3d, sample_surface, save_ply
+    from ptool.learning.model_files import load_task_model
+    from ptool.paths import default_models_dir
     from ptool.reporting.style import PART_RGB8
 
+    quiet_open3d()
+    tasks = TASKS if args.task == "all" else (args.task,)
+    outs = {}
+    if args.out:
+        outs = {t: check_output(args.out if len(tasks) == 1 else args.out.with_name(
+            f"{args.out.stem}_{t}{args.out.suffix}"), [args.cloud]) for t in tasks}
+    check_mass(args.mass)
+    models = {t: load_task_model(t, args.models or default_models_dir()) for t in tasks}
     cloud = load_cloud(args.cloud)
+    notes = []
     if cloud.faces is not None and len(cloud.faces) and len(cloud) < MESH_SAMPLE_POINTS // 4:
         cloud = sample_surface(cloud, MESH_SAMPLE_POINTS, seed=args.seed)
-        print(f"ptool: {args.cloud} is a mesh with few vertices; sampled "
-              f"{MESH_SAMPLE_POINTS} surface points (indices refer to them)", file=sys.stderr)
-    result = assess(cloud, args.mass, args.task, seed=args.seed, models=args.models)
+        notes.append(f"ptool: {args.cloud} is a mesh with few vertices; sampled "
+                     f"{MESH_SAMPLE_POINTS} surface points (indices refer to them)")
+    result = assess(cloud, args.mass, args.task, seed=args.seed, models=models)
     results = result if args.task == "all" else {args.task: result}
+    print(*notes, sep="\n", file=sys.stderr, end="\n" if notes else "")
     if args.json:
         print(json.dumps({t: a.to_dict() for t, a in results.items()}, indent=1))
     else:
         for a in results.values():
             print(_describe(a))
-    if args.out:
-        for task, a in results.items():
-            colors = PART_RGB8[a.part_labels(len(cloud))]
-            out = args.out if len(results) == 1 else args.out.with_name(
-                f"{args.out.stem}_{task}{args.out.suffix}")
-            save_ply(type(cloud)(cloud.points, cloud.normals, cloud.faces), out, colors)
-            print(f"ptool: wrote {out} (red: grasp, green: action, grey: unused)", file=sys.stderr)
+    for task, out in outs.items():
+        a = results[task]
+        colors = PART_RGB8[a.part_labels(len(cloud))]
+        save_ply(type(cloud)(cloud.points, cloud.normals, cloud.faces), out, colors)
+        print(f"ptool: wrote {out} (red: grasp, green: action, grey: unused)", file=sys.stderr)
 
 
 def _ingest(args: argparse.Namespace) -> None:
     from ptool.data.ingest import ingest
+    from ptool.io import quiet_open3d
 
+    quiet_open3d()
     result = ingest(args.model, args.category, args.out, args.points, args.seed,
                     category_sizes(args.params))
     print(result.summary())
@@ -118,11 +131,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"ptool: warning: {'; '.join(str(message).splitlines())}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as exit_:  # usage errors (one line, see Parser) and --help
         return int(exit_.code or 0)
+    shown, warnings.showwarning = warnings.showwarning, _one_line_warning
     try:
         args.run(args)
     except PtoolError as exc:
@@ -131,6 +149,8 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("ptool: interrupted", file=sys.stderr)
         return 130
+    finally:
+        warnings.showwarning = shown
     return 0
 
 

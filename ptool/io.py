@@ -5,6 +5,10 @@ PCD and XYZ with Open3D's point-cloud reader; OBJ, STL and OFF with Open3D's mes
 (their vertices become the points and their triangles the faces; `sample_surface` turns a
 mesh into an evenly sampled cloud when the vertices are too sparse).
 """
+import os
+import tempfile
+import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,6 +50,8 @@ def load_cloud(path: str | Path) -> Cloud:
     an unknown extension, or non-finite coordinates.
     """
     path = Path(path)
+    if path.is_dir():
+        raise PtoolError(f"{path}: is a folder; give the point cloud or mesh file inside it")
     if not path.is_file():
         raise PtoolError(f"{path}: file not found")
     if path.stat().st_size == 0:
@@ -92,14 +98,16 @@ def validated(cloud: Cloud, name: str) -> Cloud:
 
 def _read_ply(path: Path) -> Cloud:
     try:
-        ply = PlyData.read(str(path))
+        with warnings.catch_warnings():  # plyfile's warnings on a bad file: our error says it
+            warnings.simplefilter("ignore")
+            ply = PlyData.read(str(path))
         vertex = ply["vertex"]
         names = vertex.data.dtype.names
         points = np.column_stack([vertex[c] for c in "xyz"]).astype(np.float64)
         normals = None
         if {"nx", "ny", "nz"} <= set(names):
             normals = np.column_stack([vertex[c] for c in ("nx", "ny", "nz")]).astype(np.float64)
-        segments = np.asarray(vertex["segm"], dtype=np.int64) if "segm" in names else None
+        segments = _segment_ids(vertex["segm"], path) if "segm" in names else None
         faces = None
         if "face" in ply and ply["face"].count:
             prop = ply["face"].data.dtype.names[0]
@@ -109,6 +117,19 @@ def _read_ply(path: Path) -> Cloud:
     except Exception as exc:  # plyfile raises many types for malformed or truncated files
         raise PtoolError(f"{path}: cannot read PLY ({exc}); the file may be truncated or corrupt") from exc
     return Cloud(points, normals, faces, segments)
+
+
+def _segment_ids(values: np.ndarray, path: Path) -> np.ndarray:
+    """(n,) int64 segment ids from a ``segm`` property: integers, or floats holding whole numbers."""
+    values = np.asarray(values)
+    if np.issubdtype(values.dtype, np.integer):
+        return values.astype(np.int64)
+    whole = np.isfinite(values) & (np.abs(values) < 2**31) & (values == np.round(values))
+    if not whole.all():
+        raise PtoolError(f"{path}: vertex property 'segm' holds {(~whole).sum()} values that are "
+                         f"not whole numbers (e.g. {float(values[~whole][0]):g}); segment ids must be "
+                         "integers: fix the file or remove the property")
+    return values.astype(np.int64)
 
 
 def _triangulate(polygons) -> np.ndarray:
@@ -124,7 +145,12 @@ def _read_o3d_points(path: Path) -> Cloud:
     import open3d as o3d
 
     fmt = "xyz" if path.suffix.lower() in (".xyz", ".pts") else "auto"
-    pcd = o3d.io.read_point_cloud(str(path), format=fmt)
+    try:
+        with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+            pcd = o3d.io.read_point_cloud(str(path), format=fmt)
+    except (MemoryError, RuntimeError) as exc:  # e.g. a header announcing 10^15 points
+        raise PtoolError(f"{path}: cannot read it ({type(exc).__name__}: {exc}); the file may "
+                         "be corrupt") from exc
     if not pcd.has_points():
         raise PtoolError(f"{path}: no points could be read; check the file is a valid "
                          f"{path.suffix} point cloud")
@@ -135,7 +161,13 @@ def _read_o3d_points(path: Path) -> Cloud:
 def _read_o3d_mesh(path: Path) -> Cloud:
     import open3d as o3d
 
-    mesh = o3d.io.read_triangle_mesh(str(path))
+    if path.suffix.lower() == ".off":  # Open3D's OFF reader crashes on some corrupt files
+        vertices, faces = _parse_off(path)
+        mesh = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(vertices),
+                                         o3d.utility.Vector3iVector(faces.astype(np.int32)))
+    else:
+        with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+            mesh = o3d.io.read_triangle_mesh(str(path))
     if not mesh.has_vertices():
         raise PtoolError(f"{path}: no mesh could be read (no vertices, or vertices without "
                          f"faces); check it is a valid {path.suffix} mesh, or save bare points "
@@ -143,6 +175,42 @@ def _read_o3d_mesh(path: Path) -> Cloud:
     mesh.remove_duplicated_vertices()
     faces = np.asarray(mesh.triangles, dtype=np.int64) if mesh.has_triangles() else None
     return Cloud(np.asarray(mesh.vertices, dtype=np.float64), None, faces)
+
+
+def _parse_off(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (n, 3) float64 and fan-triangulated faces (k, 3) int64 of an ASCII OFF file
+    (any header variant: OFF, COFF, NOFF, ...; extra per-vertex or per-face values ignored)."""
+    def fail(problem):
+        return PtoolError(f"{path}: cannot read OFF ({problem}); the file may be truncated or corrupt")
+
+    try:
+        text = path.read_text(encoding="ascii")
+    except UnicodeDecodeError as exc:
+        raise fail(f"non-ASCII byte at position {exc.start}") from exc
+    lines = [line.split("#")[0].split() for line in text.splitlines()]
+    lines = [words for words in lines if words]
+    if lines and lines[0][0].isalpha():
+        keyword = lines[0].pop(0)
+        if not keyword.endswith("OFF"):
+            raise fail(f"header keyword {keyword!r}")
+        if not lines[0]:
+            lines.pop(0)
+    try:
+        n_vertices, n_faces = int(lines[0][0]), int(lines[0][1])
+        if n_vertices < 0 or n_faces < 0 or len(lines) < 1 + n_vertices + n_faces:
+            raise fail(f"{len(lines) - 1} data lines for {n_vertices} vertices and {n_faces} faces")
+        vertices = np.array([[float(v) for v in words[:3]] for words in lines[1:1 + n_vertices]])
+        polygons = [[int(v) for v in words[1:1 + int(words[0])]]
+                    for words in lines[1 + n_vertices:1 + n_vertices + n_faces]]
+    except (IndexError, ValueError) as exc:
+        raise fail(str(exc)) from exc
+    if vertices.shape != (n_vertices, 3):
+        raise fail("a vertex line has fewer than 3 coordinates")
+    polygons = [p for p in polygons if len(p) >= 3]
+    faces = _triangulate(polygons) if polygons else np.zeros((0, 3), dtype=np.int64)
+    if len(faces) and (faces.min() < 0 or faces.max() >= n_vertices):
+        raise fail(f"faces index vertices outside 0..{n_vertices - 1}")
+    return vertices.reshape(-1, 3), faces
 
 
 def sample_surface(cloud: Cloud, n: int, seed: int = 0) -> Cloud:
@@ -203,4 +271,72 @@ def save_ply(cloud: Cloud, path: str | Path, colors: np.ndarray | None = None) -
         face = np.empty(len(cloud.faces), dtype=[("vertex_indices", "i4", (3,))])
         face["vertex_indices"] = cloud.faces
         elements.append(PlyElement.describe(face, "face"))
-    PlyData(elements).write(str(path))
+    with atomic_write(path) as tmp:
+        PlyData(elements).write(str(tmp))
+
+
+def quiet_open3d() -> None:
+    """Silence Open3D's own warnings for the rest of the process (it prints them on stdout, so
+    a command-line user would see them beside ours); its errors still raise."""
+    import open3d as o3d
+
+    o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
+
+
+@contextmanager
+def atomic_write(path: str | Path):
+    """Yield a temporary path in ``path``'s folder; on success it replaces ``path`` in one
+    rename (`os.replace`), so a reader or an interrupted write never sees a partial file. On
+    failure the temporary file is removed and ``path`` is left as it was.
+
+    Raises `PtoolError` when the folder does not exist or cannot be written.
+    """
+    path = Path(path)
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}")
+    except OSError as exc:
+        raise PtoolError(f"{path}: cannot write there ({exc.strerror}); check the folder exists "
+                         "and is writable") from exc
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except OSError as exc:  # disk full, permissions, a folder in the way
+        raise PtoolError(f"{path}: cannot write it ({exc.strerror}); the old file, if any, is "
+                         "unchanged") from exc
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (`atomic_write`)."""
+    with atomic_write(path) as tmp:
+        tmp.write_text(text)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def check_output(out: str | Path, inputs, suffix: str = ".ply", new_folder: bool = False) -> Path:
+    """``out`` as a Path, or `PtoolError` when it would overwrite one of ``inputs`` (paths),
+    is a folder, does not end in ``suffix``, or lies in a missing folder (unless
+    ``new_folder``: the caller creates it before writing)."""
+    out = Path(out)
+    if out.suffix.lower() != suffix:
+        raise PtoolError(f"{out}: the output is written as {suffix[1:].upper()}; give a name "
+                         f"ending in {suffix}")
+    if out.is_dir():
+        raise PtoolError(f"{out}: is a folder; give a file name ending in {suffix}")
+    if not new_folder and not out.parent.is_dir():
+        raise PtoolError(f"{out}: folder {out.parent} does not exist; create it first")
+    for given in map(Path, inputs):
+        if out.resolve() == given.resolve() or (out.exists() and given.exists()
+                                                and out.samefile(given)):
+            raise PtoolError(f"{out}: is the input file; writing there would replace it, so "
+                             "give another --out")
+    return out

@@ -10,7 +10,7 @@ import ptool
 from ptool.sources import imported_modules, module_sources
 from test_stage_deps import ROOT
 
-CORE = {"errors", "tasks", "io", "paths", "progress"}
+CORE = {"errors", "tasks", "io", "paths", "progress", "sources"}
 # subpackage -> what it may import (besides itself and the core)
 ALLOWED = {
     "geometry": set(),

@@ -26,19 +26,21 @@ from scipy.spatial.transform import Rotation
 
 from ptool.errors import PtoolError
 from ptool.geometry.extraction import cloud_to_ptool, extract_ptools
-from ptool.io import Cloud, validated
-from ptool.tasks import TASKS, check_task
-from ptool.learning.model_files import TaskModel, load_task_model
-from ptool.paths import default_models_dir
 from ptool.geometry.ptool import MASS_BOUNDS_KG, VECTOR_NAMES, PTool
 from ptool.geometry.segmentation import segment_cloud
+from ptool.io import Cloud, validated
+from ptool.learning.calibration import ratings_from_thresholds
+from ptool.learning.model_files import TaskModel, load_task_model
+from ptool.paths import default_models_dir
 from ptool.sim.placement import task_rotation
+from ptool.tasks import TASKS, check_task
 
 MAX_POINTS = 20_000          # points kept for segmentation and fitting
 MAX_SEGMENTATIONS = 3        # automatic segmentations tried, best first
 SEED_CUTS = 10
 SEED_POINTS = 800            # points a seed segmentation is fitted on (coarse alternatives)
 MIN_POINTS = 10
+MIN_WIDTH_M = 1e-4           # rms distance from the main axis below which the points are a line
 MAX_EXTENT_M = 3.0           # a tool longer than this is in centimetres or millimetres
 CM_EXTENT = 60.0             # ... in centimetres up to this many units, else millimetres
 
@@ -127,6 +129,10 @@ def clean_points(cloud_or_points, name: str = "cloud") -> tuple[np.ndarray, list
         unit, factor = ("centimetres", 100.0) if extent <= CM_EXTENT else ("millimetres", 1000.0)
         points = points / factor
         notes.append(f"coordinates look like {unit} (extent {extent:.4g}); divided by {factor:g}")
+    across = np.linalg.svd(points - points.mean(0), compute_uv=False)[1] / np.sqrt(len(points))
+    if across < MIN_WIDTH_M:  # a sheet is a tool (see segmentation.orient_away); a line is not
+        raise PtoolError(f"{name}: all points lie on one line ({across:.2g} m across it); a tool "
+                         "needs some width: give a scan of its surface")
     return points, notes
 
 
@@ -203,8 +209,10 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
 def choose(cands: Candidates, model: TaskModel) -> Assessment:
     """The best candidate p-tool for ``model``'s task, and its grasp pose."""
     X = cands.table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
-    value, std, rating = model.predict(X)
+    value = model.gp.predict(X)                # the std of the chosen p-tool only, below
     best = int(np.argmax(value))
+    _, std = model.gp.predict(X[best:best + 1], return_std=True)
+    rating = ratings_from_thresholds(value[best:best + 1], model.thresholds)
     row = cands.table.iloc[best]
     ptool = cands.ptools[best]
     labels = cands.labelings[int(row.labeling)]
@@ -213,8 +221,8 @@ def choose(cands: Candidates, model: TaskModel) -> Assessment:
     back = rotation.T                                  # p-tool frame -> cloud frame
     to_task = task_rotation(ptool, model.task) @ rotation
     return Assessment(
-        task=model.task, rating=int(rating[best]), value=float(value[best]),
-        std=float(std[best]), ptool=ptool,
+        task=model.task, rating=int(rating[0]), value=float(value[best]),
+        std=float(std[0]), ptool=ptool,
         grasp_indices=np.flatnonzero(labels == row.grasp_segment),
         action_indices=np.flatnonzero(labels == row.action_segment),
         grasp_center=back @ (np.zeros(3) - offset), grasp_axis=back[:, 2],

@@ -7,6 +7,7 @@ same labels; the constant baseline answers, per task, the rating chosen on ToolW
 import numpy as np
 import pandas as pd
 
+from ptool.io import atomic_write, write_text
 from ptool.learning.calibration import metric1, random_baseline
 from ptool.tasks import PAPER_TASKS, REGISTRY
 
@@ -97,3 +98,17 @@ def confusion_rows(predictions: pd.DataFrame, dataset: str = "toolartec") -> pd.
     confusion matrices (one row per tool and task)."""
     rows = predictions[(predictions.dataset == dataset) & predictions.task.isin(PAPER_TASKS)]
     return rows[["tool", "task", "truth", "ours", "scw", "constant"]].reset_index(drop=True)
+
+
+def save_tables(folder, tables: dict[str, pd.DataFrame], predictions: pd.DataFrame) -> None:
+    """Write each table as ``<name>.csv`` (4 decimals) and ``<name>.md`` (3), and the
+    predictions (without the points shown in figures) as ``predictions.csv``, each atomically,
+    so a reader never sees a half-written table."""
+    for name, table in tables.items():
+        with atomic_write(folder / f"{name}.csv") as tmp:
+            table.to_csv(tmp, float_format="%.4f")
+        write_text(folder / f"{name}.md",
+                   table.reset_index().to_markdown(index=False, floatfmt=".3f") + "\n")
+    with atomic_write(folder / "predictions.csv") as tmp:
+        predictions.drop(columns=["parts_shown"], errors="ignore").to_csv(
+            tmp, index=False, float_format="%.6g")

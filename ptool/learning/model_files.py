@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ptool.learning.calibration import ratings_from_thresholds
 from ptool.errors import PtoolError
+from ptool.io import atomic_write
+from ptool.learning.calibration import ratings_from_thresholds
 from ptool.learning.gp import TaskFunction
 
 
@@ -38,7 +39,8 @@ class TaskModel:
         meta = {"task": self.task, "thresholds": [float(t) for t in self.thresholds],
                 "ideal_vector": [float(v) for v in self.ideal_vector],
                 "ideal_kinds": list(self.ideal_kinds)}
-        (folder / f"{self.task}.json").write_text(json.dumps(meta, indent=1) + "\n")
+        with atomic_write(folder / f"{self.task}.json") as tmp:
+            tmp.write_text(json.dumps(meta, indent=1) + "\n")
 
 
 def load_task_model(task: str, folder: str | Path) -> TaskModel:

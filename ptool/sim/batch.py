@@ -23,7 +23,6 @@ import logging
 import os
 import resource
 import sys
-import tempfile
 import warnings
 from pathlib import Path
 
@@ -33,8 +32,10 @@ import pandas as pd
 from ptool.errors import PtoolError
 from ptool.geometry.ptool import VECTOR_NAMES, PTool, validate_vector
 from ptool.geometry.superquadric import KINDS
+from ptool.io import atomic_write
 from ptool.sim.run import DEFAULT_TRIALS, simulate_run
-from ptool.tasks import check_task
+from ptool.sources import module_sources
+from ptool.tasks import REGISTRY, check_task
 
 KIND_COLUMNS = ("grasp_kind", "action_kind")
 
@@ -122,26 +123,25 @@ def _record(label, task, values, reasons) -> dict:
 
 
 def _write_atomic(df: pd.DataFrame, path: Path) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp_" + path.name, suffix=".parquet")
-    os.close(fd)
-    try:
+    with atomic_write(path) as tmp:
         df.to_parquet(tmp, index=False)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
-SIMULATION_CODE = ("sim", "geometry/ptool.py", "geometry/superquadric.py", "tasks.py")
+def simulation_sources() -> list[Path]:
+    """The source files of this module, of the task worlds, and of every ptool module they
+    import, directly or not (the physics, the p-tool geometry, the task registry, and the
+    aggregation here)."""
+    return sorted(module_sources({__name__} | {t.world for t in REGISTRY.values()}).values())
 
 
 def code_fingerprint() -> str:
-    """sha256 of the source of the modules a run depends on: changed physics, stale chunks."""
-    root = Path(__file__).parents[1]
-    h = hashlib.sha256()
-    for name in SIMULATION_CODE:
-        for path in sorted((root / name).rglob("*.py")) if (root / name).is_dir() else [root / name]:
-            h.update(path.read_bytes())
+    """sha256 of every source file a run depends on (`simulation_sources`) and of the pybullet
+    version: changed physics, aggregation or engine, stale chunks."""
+    from importlib.metadata import version
+
+    h = hashlib.sha256(f"pybullet {version('pybullet')}".encode())
+    for path in simulation_sources():
+        h.update(hashlib.sha256(path.read_bytes()).digest())
     return h.hexdigest()
 
 
@@ -223,9 +223,8 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
             old.unlink()
         mpath.unlink()
     if not mpath.exists():
-        tmp = mpath.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
-        os.replace(tmp, mpath)
+        with atomic_write(mpath) as tmp:
+            tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
 
     n_chunks = (len(table) + chunk_size - 1) // chunk_size
     paths = [out / f"chunk_{k:05d}.parquet" for k in range(n_chunks)]
