@@ -48,6 +48,7 @@ COLUMN_FRICTION = 0.3
 COLUMN_DAMPING = 0.9
 SPEED_FREE, SPEED_CUT = 0.5, 0.25
 GROUP_TOOL, GROUP_FOOD, GROUP_TABLE = 1, 2, 4
+SCORE_RANGE = (0.0, 1.0)  # the authors' cutting score
 
 
 def build_lasagne(c):

@@ -49,6 +49,7 @@ LIFT_M = 0.15
 LIFT_SPEED = 0.15
 HOLD_S = 0.3
 JOINT_FRICTION_NM = 0.02
+SCORE_RANGE = (0.0, 4.0)  # the authors' lifting score
 
 
 def build_pancake(c, center_xy, rng=None):

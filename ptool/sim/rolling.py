@@ -52,6 +52,7 @@ PRESS_N = 100.0
 SPIN_FREE, SPIN_PRESSED = 15.0, 10.0
 ADVANCE_SPEED = 0.25
 DESCENT_SPEED = 0.2
+SCORE_RANGE = (0.0, 10.0)  # the authors' rolling score (10 = all cells at 3 mm)
 
 
 def build_dough(c, heights: np.ndarray):

@@ -42,6 +42,7 @@ SETTLE_S = 0.25
 LIFT_M, LIFT_SPEED, HOLD_S = 0.12, 0.4, 0.15
 ABOVE_M = 0.015
 WALL_H = 0.08
+SCORE_RANGE = (0.0, float(np.prod(GRAINS)))  # grains lifted
 
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):

@@ -1,0 +1,114 @@
+"""Fidelity benchmark: do the task worlds rank ToolWeb tools the way people rate them?
+
+Run from the repository root::
+
+    python -m bench.bench_fidelity                                  # all 1589 p-tools, 5 tasks
+    python -m bench.bench_fidelity --tasks rolling_dough --per-tool 3 --out /tmp/f.json
+
+Every ToolWeb p-tool (``data/ptools/toolweb.parquet``, the ptools stage's output) is simulated
+once per task (1 trial, seed 0) with ``ptool.batch.simulate_many`` on 2 workers.  Each tool's
+value is its best p-tool's value (a failed p-tool counts as the score's floor); it is compared
+with people's ratings: ToolWeb's own files for hammering, lifting and scooping
+(``data/raw/toolweb/groundtruth_*.csv``) and the hand labels
+``data/labels/toolweb_rolling_cutting_hand.csv`` for rolling and cutting.  Reported per task
+(``ptool.sim.fidelity.fidelity``): Spearman per tool and per category, the per-category table,
+the share of tools at the score's ceiling and floor, CPU seconds per run, failure reasons.
+Writes reports/bench/fidelity.json.  ToolArtec and Kinect data are never read.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+HAND = "toolweb_rolling_cutting_hand.csv"
+
+
+def toolweb_ratings(root: Path = ROOT) -> pd.DataFrame:
+    """People's ratings of ToolWeb tools: columns tool, task, rating, category."""
+    from ptool.labels import _read_label_file
+
+    files = sorted((root / "data" / "raw" / "toolweb").glob("groundtruth_*_*.csv"))
+    up = pd.concat([_read_label_file(f) for f in files], ignore_index=True)
+    up = up[(up.dataset == "toolweb") & (up.source == "upstream")]
+    up = up[~up.duplicated(["tool", "task"], keep=False)]  # conflicting rows: ambiguous
+    up = up.assign(category=up.tool.str.split("_").str[0].replace({"fyingpan": "fryingpan"}))
+    hand = pd.read_csv(root / "data" / "labels" / HAND)
+    cols = ["tool", "task", "rating", "category"]
+    return pd.concat([up[cols], hand[cols]], ignore_index=True)
+
+
+def select(table: pd.DataFrame, per_tool: int | None, max_ptools: int | None,
+           seed: int) -> pd.DataFrame:
+    """A seeded subset: at most ``per_tool`` p-tools of each tool, then at most ``max_ptools``."""
+    rng = np.random.default_rng(seed)
+    if per_tool:
+        keep = [g.index[np.sort(rng.permutation(len(g))[:per_tool])]
+                for _, g in table.groupby("cloud", sort=True)]
+        table = table.loc[np.sort(np.concatenate(keep))]
+    if max_ptools and len(table) > max_ptools:
+        table = table.iloc[np.sort(rng.choice(len(table), max_ptools, replace=False))]
+    return table
+
+
+def run_task(table, task, ratings, workers, seed) -> dict:
+    from ptool.batch import simulate_many
+    from ptool.sim.fidelity import fidelity
+    from ptool.simulate import task_module
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        df = simulate_many(table, task, trials=1, out_dir=tmp, chunk_size=20, workers=workers,
+                           seed=seed, on_invalid="fail", progress=False)
+        wall = time.perf_counter() - t0
+    entry = fidelity(df["value"].to_numpy(), table["cloud"].to_numpy(),
+                     ratings[ratings.task == task], task_module(task).SCORE_RANGE)
+    reasons = df["reason_0"].replace("", "ok").str.split(":").str[0].value_counts()
+    entry.update(runs=int(len(df)), wall_s=round(wall, 1),
+                 cpu_s_per_run=round(float(df.attrs.get("cpu_s", np.nan)) / len(df), 4),
+                 run_outcomes={k: int(v) for k, v in reasons.items()})
+    return entry
+
+
+def main(argv=None) -> dict:
+    from ptool.simulate import TASKS
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--tasks", nargs="+", default=list(TASKS), choices=TASKS)
+    ap.add_argument("--per-tool", type=int, default=None, help="at most K p-tools per tool")
+    ap.add_argument("--max-ptools", type=int, default=None, help="at most N p-tools in all")
+    ap.add_argument("--match", default=None, help="only tools whose name matches this regex")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", default=str(ROOT / "reports" / "bench" / "fidelity.json"))
+    args = ap.parse_args(argv if argv is not None else [])
+    table = pd.read_parquet(ROOT / "data" / "ptools" / "toolweb.parquet")
+    if args.match:
+        table = table[table.cloud.str.contains(args.match)]
+    table = select(table, args.per_tool, args.max_ptools, args.seed)
+    ratings = toolweb_ratings()
+    report = {"n_ptools": int(len(table)), "n_tools": int(table.cloud.nunique()), "trials": 1,
+              "seed": args.seed, "workers": args.workers, "cpu_count": os.cpu_count(),
+              "load_avg_1min_before": round(os.getloadavg()[0], 2), "tasks": {}}
+    for task in args.tasks:
+        report["tasks"][task] = entry = run_task(table, task, ratings, args.workers, args.seed)
+        print(task, {k: entry[k] for k in ("spearman_per_tool", "spearman_per_category",
+                                           "at_ceiling", "at_floor", "cpu_s_per_run")},
+              file=sys.stderr)
+    report["load_avg_1min_after"] = round(os.getloadavg()[0], 2)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=1) + "\n")
+    return report
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
