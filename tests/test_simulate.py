@@ -6,7 +6,7 @@ import pytest
 from ptool.errors import PtoolError
 from ptool.simulate import TASKS, simulate, simulate_run
 from ptool.batch import simulate_many
-from ptool.sim import world
+from ptool.sim import hammering, world
 from sim_tools import (BLADE, BOTTLE, BOWL, FLAT, FORK, HAMMER, MUG, PIN, SPATULA, STICK)
 
 ORDERINGS = [
@@ -30,7 +30,7 @@ def test_better_tool_scores_higher(task, good, bad, kind):
 
 def test_hammer_drives_nail_millimetres():
     r = simulate(HAMMER, "hammering_nail", trials=1)
-    assert 0.002 < r.value <= 0.0151
+    assert 0.002 < r.value < hammering.NAIL_TRAVEL_M
 
 
 def test_same_seed_same_value_and_trials_differ():
@@ -86,8 +86,6 @@ def _nan(c, geom, rng, jitter=1.0, visual=False):
                                          (_crash, "error: RuntimeError"),
                                          (_nan, "unstable physics")])
 def test_exploding_run_is_a_failed_run_not_a_crash(monkeypatch, tmp_path, fake, reason):
-    from ptool.sim import hammering
-
     monkeypatch.setattr(hammering, "run", fake)
     r = simulate_run(HAMMER, "hammering_nail")
     assert not r.ok and np.isnan(r.value) and r.reason.startswith(reason)

@@ -9,16 +9,25 @@ PyBullet translation and departures:
 
 - The nail is one multibody: the block (static base) and the nail as a prismatic-z link.  Joint
   friction 300 N becomes a velocity motor with target 0 and force limit 300 N; damping 10 is the
-  joint damping.  The nail sticks out 15 mm and can be driven at most 15 mm (joint limit).
+  joint damping.  Departure: the nail stands out 50 mm (not 15) and can be driven 50 mm (joint
+  limit): sinking it costs 15 J, more than any ToolWeb tool delivers, so the best tools are told
+  apart instead of all reaching the end of a 15 mm travel (52 % of the tools did).
 - The tool is placed by the hammering task frame (grasp -> action along +z, action axis along
-  +x), its grasp centre 0.3 m from the elbow along the arm (+z).  Torque +2 N m about y swings it
-  from upright towards +x; the nail stands where the action part's centre passes at 90 degrees,
-  its top 2 mm below the lowest point of the action part's face at that angle, so every p-tool
-  meets it with its action part (no hand placement).  Gravity acts on the tool.
-- Time step 1/240 s, 10 solver iterations; the run stops early once the nail has stopped for 12
-  steps after contact (then the score cannot change: 2 N m cannot beat 300 N of friction),
-  otherwise after 0.5 s.
-- Failure: no contact within 1.5 s or a swing past 170 degrees ("no contact").
+  +x), its grasp centre 0.3 m from the elbow along the arm (+z); the nail stands where the action
+  part's centre passes at 90 degrees, its top 2 mm below the lowest point of the action part's
+  face at that angle, so every p-tool meets it with its action part (no hand placement).
+- Departure: the swing, not a constant 2 N m torque (whose 3 J of work over a quarter turn is
+  the same for every tool, so light tools were flung hardest).  A person swings at a roughly
+  fixed speed: the elbow is a velocity motor at SWING_RAD_S = 10 rad/s (4 m/s at 0.4 m; torque
+  at most 20 N m), started 30 degrees before the nail at full speed, and released (torque 0) at
+  first contact.  The blow is the tool's own kinetic energy, 1/2 I w^2, so it grows with the
+  tool's mass and with how far out that mass sits (a hammer's head), and it is delivered through
+  the head's contact with the nail.  Gravity acts on the tool.
+- Time step 1/1000 s (at 1/240 s a thin part moving 4 m/s tunnels 17 mm into the nail per step),
+  10 solver iterations; the run stops once the nail has stopped for 0.03 s after contact,
+  otherwise 0.3 s after it.
+- Failure: no contact within 0.3 s or a swing past 170 degrees ("no contact").
+- Score: nail depth, m, in [0, 0.05].
 """
 from __future__ import annotations
 
@@ -30,18 +39,21 @@ from .tool_body import ToolGeometry
 from .world import TABLE_TOP_Z, build_rig, check_finite, in_contact
 
 TASK = "hammering_nail"
-DT_S = 1 / 240
+DT_S = 1 / 1000  # the head moves 3-5 mm per step: coarser steps tunnel into the nail
 SOLVER_ITERATIONS = 10
 ARM_M = 0.3
-TORQUE_NM = 2.0
-NAIL_HALF = (0.00625, 0.00625, 0.010)  # 12.5 x 12.5 x 20 mm
+SWING_RAD_S = 10.0    # the arm swings the tool at a fixed angular speed (0.4 m from the elbow: 4 m/s)
+ARM_TORQUE_NM = 20.0  # the most the arm can apply to reach that speed
+NAIL_HALF = (0.00625, 0.00625, 0.030)  # 12.5 x 12.5 mm, 60 mm long (50 mm stand out)
 NAIL_MASS_KG = 0.1
 NAIL_FRICTION_N = 300.0
 NAIL_DAMPING = 10.0
-NAIL_TRAVEL_M = 0.015
-AFTER_CONTACT_S = 0.5
+NAIL_TRAVEL_M = 0.05   # a 5 cm nail: the best tools sink it about half-way
+AFTER_CONTACT_S = 0.3
+START_BEFORE_RAD = np.deg2rad(30)  # the swing starts 30 degrees before the nail, at full speed
+STILL_S = 0.03
 SCORE_RANGE = (0.0, NAIL_TRAVEL_M)  # nail depth (m)
-CONTACT_TIMEOUT_S = 1.5
+CONTACT_TIMEOUT_S = 0.3
 
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
@@ -77,13 +89,17 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     scene = {"rig": rig, "targets": [nail]}
     if visual:
         return np.nan, "", scene
-    c.setJointMotorControl2(rig.body, 0, p.TORQUE_CONTROL, force=TORQUE_NM)
+    c.resetJointState(rig.body, 0, targetValue=np.pi / 2 - START_BEFORE_RAD,
+                      targetVelocity=SWING_RAD_S)
     contact_step = None
     still = 0
     max_steps = int(round((CONTACT_TIMEOUT_S + AFTER_CONTACT_S) / DT_S))
     after = int(round(AFTER_CONTACT_S / DT_S))
     for step in range(max_steps):
-        c.setJointMotorControl2(rig.body, 0, p.TORQUE_CONTROL, force=TORQUE_NM)
+        # swing at SWING_RAD_S until the tool meets the nail, then let it go (the blow is the
+        # tool's own momentum: energy 1/2 I w^2 grows with the tool's inertia about the elbow)
+        c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=SWING_RAD_S,
+                                force=ARM_TORQUE_NM if contact_step is None else 0.0)
         c.stepSimulation()
         angle = c.getJointState(rig.body, 0)[0]
         nail_q, nail_v = c.getJointState(nail, 0)[:2]
@@ -96,7 +112,7 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
                 return np.nan, "no contact", scene
             continue
         still = still + 1 if abs(nail_v) < 1e-4 else 0
-        if still >= 12 or step - contact_step >= after:
+        if still * DT_S >= STILL_S or step - contact_step >= after:
             break
     else:
         return np.nan, "timeout", scene
