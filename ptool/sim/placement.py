@@ -30,12 +30,37 @@ def task_rotation(geom: ToolGeometry, task: str) -> np.ndarray:
     """Rotation (3, 3) from the p-tool's canonical frame to the task's world frame."""
     faces, direction = (np.asarray(x, float) for x in TASK_FRAMES[task])
     c = geom.action_center
-    d = c / np.linalg.norm(c) if np.linalg.norm(c) > 1e-6 else np.array([0.0, 0.0, 1.0])
     f = geom.action_axis
+    if np.linalg.norm(c) < 1e-6:  # one-part tool (grasp = action): only the facing is defined
+        rot, _ = Rotation.align_vectors([faces], [f])
+        return rot.as_matrix()
+    d = c / np.linalg.norm(c)
     if abs(float(np.dot(f, d))) > 0.999:  # degenerate secondary: align the primary only
         rot, _ = Rotation.align_vectors([direction], [d])
     else:
         rot, _ = Rotation.align_vectors([direction, faces], [d, f], weights=[np.inf, 1.0])
+    return rot.as_matrix()
+
+
+def action_axis_by_size(geom: ToolGeometry, largest: bool) -> np.ndarray:
+    """Unit axis (3,) of the action part's largest (or smallest) half-extent, canonical frame."""
+    scale = np.asarray(geom.action.scale, float)
+    k = int(np.argmax(scale) if largest else np.argmin(scale))
+    return np.asarray(geom.action.rotation, float)[:, k]
+
+
+def size_axis_rotation(geom: ToolGeometry, task: str, largest: bool) -> np.ndarray:
+    """Rotation (3, 3) that lays the action part's longest (a roller's axis) or thinnest (a
+    blade's normal) axis exactly on the task's facing direction, and the grasp -> action
+    direction as close as possible onto the task's."""
+    faces, direction = (np.asarray(x, float) for x in TASK_FRAMES[task])
+    f = action_axis_by_size(geom, largest)
+    c = geom.action_center
+    if np.linalg.norm(c) < 1e-6 or abs(float(np.dot(f, c / np.linalg.norm(c)))) > 0.999:
+        rot, _ = Rotation.align_vectors([faces], [f])  # grasp on that axis: any turn about it
+    else:
+        rot, _ = Rotation.align_vectors([faces, direction], [f, c / np.linalg.norm(c)],
+                                        weights=[np.inf, 1.0])
     return rot.as_matrix()
 
 
