@@ -59,18 +59,22 @@ def select(table: pd.DataFrame, per_tool: int | None, max_ptools: int | None,
     return table
 
 
-def run_task(table, task, ratings, workers, seed) -> dict:
+def run_task(table, task, ratings, workers, seed, values_dir=None) -> dict:
     from ptool.batch import simulate_many
     from ptool.sim.fidelity import fidelity
     from ptool.simulate import task_module
 
+    score_range = task_module(task).SCORE_RANGE
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         df = simulate_many(table, task, trials=1, out_dir=tmp, chunk_size=20, workers=workers,
                            seed=seed, on_invalid="fail", progress=False)
         wall = time.perf_counter() - t0
+    if values_dir:
+        Path(values_dir).mkdir(parents=True, exist_ok=True)
+        df.assign(cloud=table["cloud"].to_numpy()).to_csv(Path(values_dir) / f"{task}.csv")
     entry = fidelity(df["value"].to_numpy(), table["cloud"].to_numpy(),
-                     ratings[ratings.task == task], task_module(task).SCORE_RANGE)
+                     ratings[ratings.task == task], score_range)
     reasons = df["reason_0"].replace("", "ok").str.split(":").str[0].value_counts()
     entry.update(runs=int(len(df)), wall_s=round(wall, 1),
                  cpu_s_per_run=round(float(df.attrs.get("cpu_s", np.nan)) / len(df), 4),
@@ -86,6 +90,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--per-tool", type=int, default=None, help="at most K p-tools per tool")
     ap.add_argument("--max-ptools", type=int, default=None, help="at most N p-tools in all")
     ap.add_argument("--match", default=None, help="only tools whose name matches this regex")
+    ap.add_argument("--values-dir", default=None, help="also write per-p-tool values here")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=str(ROOT / "reports" / "bench" / "fidelity.json"))
@@ -99,7 +104,8 @@ def main(argv=None) -> dict:
               "seed": args.seed, "workers": args.workers, "cpu_count": os.cpu_count(),
               "load_avg_1min_before": round(os.getloadavg()[0], 2), "tasks": {}}
     for task in args.tasks:
-        report["tasks"][task] = entry = run_task(table, task, ratings, args.workers, args.seed)
+        report["tasks"][task] = entry = run_task(table, task, ratings, args.workers, args.seed,
+                                                      args.values_dir)
         print(task, {k: entry[k] for k in ("spearman_per_tool", "spearman_per_category",
                                            "at_ceiling", "at_floor", "cpu_s_per_run")},
               file=sys.stderr)

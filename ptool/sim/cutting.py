@@ -7,97 +7,106 @@ displaced at least 5 cm).
 
 PyBullet translation and departures:
 
-- Each of the 100 columns (a bottom and a top sphere, 1 cm diameter, 10 g each) is ONE rigid
-  body, a capsule of radius 5 mm and height 2 cm: the two layers move together (the authors'
-  vertical joint between them never matters when the tool moves horizontally) and one body per
-  column halves the bodies.  Displacements are measured per column (in x-y) and counted for
-  both of its spheres.
-- The cutting world has NO gravity and the columns do not touch the table: the dish's
-  resistance is linear and angular damping 0.9 instead of friction with the table.  The tool is
-  held at a fixed height by its rig, so gravity changes nothing else.  Reason: 100 resting
-  contacts with the table made a step cost ~1 ms more, and columns standing on a rounded end
-  (spheres, capsules) tip over on their own.
-- Columns stand on a 12 mm pitch (2 mm gaps) instead of touching: closer than that, PyBullet's
-  contact margin makes neighbours push each other apart at rest (every column "moved" 1 mm
-  before the tool arrived).
-- Placement by the cutting task frame (action axis along y, grasp -> action down): the lowest
-  point of the action part 1 mm above the table top, its front 5 mm before the grid, centred on
-  the grid's middle line (y = 0, between two rows of columns).
+- Each of the 100 columns (a bottom and a top sphere, 1 cm diameter, 10 g each) is ONE capsule
+  of radius 5 mm and height 2 cm: the two layers move together (the authors' vertical joint
+  between them never matters when the tool moves horizontally).
+- Departure: the lasagne holds together.  Each column stands on two horizontal prismatic joints
+  (x, then y) whose friction, COHESION_N = 1 N (a velocity motor with target 0), is the force that
+  shears a column off its neighbours and the dish: a column yields only when pushed harder and
+  stays where it was pushed (plastic, as cooked pasta is).  The previous world had no gravity
+  and free columns with damping 0.9, so anything that touched them swept them along and every
+  tool parted the lasagne; 43 % of the tools scored within 1 % of the top.
+- Columns on a 10.5 mm pitch (0.5 mm gaps): any blade must part them, yet neighbours do not
+  touch at rest.  They do not touch the table.
+- Placement: the action part's THINNEST axis (a blade's normal) lies across the cut (along y),
+  grasp -> action as close as possible to down; the lowest point of the action part 1 mm above
+  the table top, its front 5 mm before the grid, centred between two rows of columns.
+  (Departure: the task frame's "action axis along y" put most blades flat, sweeping the dish.)
 - Motion: prismatic x at 0.5 m/s, 0.25 m/s once it has touched the lasagne (force limit 100 N),
   until the action part has left the grid's far side.
-- Time step 1/120 s, 10 solver iterations.  Failure: the tool never touched the lasagne ("no
-  contact"); no progress for 0.3 s ("stuck").
+- Score (departure): 1 - mean over the columns of min(1, d / 5 mm), d a column's horizontal
+  displacement: 1 = nothing moved (a clean cut), 0 = every column moved by a sphere radius or
+  more (crushed or dragged).  The authors' (1 - median displacement in metres) x (1 - share
+  moved 5 cm) stays within a few hundredths of 1 for anything that does not sweep the dish.
+- Time step 1/60 s (the blade moves 4 mm per step; 1/120 s cost 1.8x the old world's CPU time
+  and gave per-tool Spearman 0.54 instead of 0.51), 10 solver iterations.  Failure: the tool
+  never touched the lasagne ("no contact"); no progress for 0.3 s ("stuck"); not across in 1.5
+  times the time at cutting speed ("timeout": a blunt body ploughing the lasagne).
 """
 from __future__ import annotations
 
 import numpy as np
 import pybullet as p
 
-from .placement import jitter_rotation, task_rotation
+from .placement import jitter_rotation, size_axis_rotation
 from .tool_body import ToolGeometry
 from .world import TABLE_TOP_Z, StallWatch, build_rig, check_finite, table
 
 TASK = "cutting_lasagna"
-DT_S = 1 / 120
+DT_S = 1 / 60  # the blade moves 4 mm per step at 0.25 m/s
 SOLVER_ITERATIONS = 10
 N_GRID = 10
 SPHERE_R = 0.005
-PITCH_M = 0.012   # 2 mm gaps: closer columns repel through PyBullet's contact margin
+PITCH_M = 0.0105  # 0.5 mm gaps: any blade must part the columns, yet they do not touch
 SPHERE_MASS_KG = 0.01
 COLUMN_FRICTION = 0.3
-COLUMN_DAMPING = 0.9
+COHESION_N = 1.0  # force that shears a column off its neighbours and the dish
 SPEED_FREE, SPEED_CUT = 0.5, 0.25
-GROUP_TOOL, GROUP_FOOD, GROUP_TABLE = 1, 2, 4
-SCORE_RANGE = (0.0, 1.0)  # the authors' cutting score
+MESS_M = SPHERE_R  # a column displaced by its own radius or more is a mess
+SCORE_RANGE = (0.0, 1.0)  # 1 - mean column displacement in MESS_M (capped at 1 per column)
 
 
-def build_lasagne(c):
-    """100 two-layer columns; returns (bodies, initial xy (100, 2))."""
+def build_lasagne(c, tbl):
+    """100 two-layer columns, each a capsule on two horizontal prismatic joints (x then y)
+    whose friction is the lasagne's cohesion: a column yields to COHESION_N and stays where it
+    is pushed.  Returns the 100 body ids (row-major)."""
     col = c.createCollisionShape(p.GEOM_CAPSULE, radius=SPHERE_R, height=2 * SPHERE_R)
     half = N_GRID * PITCH_M / 2
     xs = -half + PITCH_M * (np.arange(N_GRID) + 0.5)
-    bodies, xy = [], []
+    bodies = []
     for i in range(N_GRID):
         for j in range(N_GRID):
-            b = c.createMultiBody(2 * SPHERE_MASS_KG, col,
-                                  basePosition=[xs[i], xs[j], TABLE_TOP_Z + 2 * SPHERE_R + 1e-4],
-                                  useMaximalCoordinates=True)
-            c.changeDynamics(b, -1, lateralFriction=COLUMN_FRICTION, linearDamping=COLUMN_DAMPING,
-                             angularDamping=COLUMN_DAMPING)
-            c.setCollisionFilterGroupMask(b, -1, GROUP_FOOD, GROUP_TOOL | GROUP_FOOD)
+            b = c.createMultiBody(
+                baseMass=0, baseCollisionShapeIndex=-1,
+                basePosition=[xs[i], xs[j], TABLE_TOP_Z + 2 * SPHERE_R + 5e-4],
+                linkMasses=[1e-3, 2 * SPHERE_MASS_KG], linkCollisionShapeIndices=[-1, col],
+                linkVisualShapeIndices=[-1, -1], linkPositions=[[0, 0, 0]] * 2,
+                linkOrientations=[[0, 0, 0, 1]] * 2, linkInertialFramePositions=[[0, 0, 0]] * 2,
+                linkInertialFrameOrientations=[[0, 0, 0, 1]] * 2, linkParentIndices=[0, 1],
+                linkJointTypes=[p.JOINT_PRISMATIC] * 2, linkJointAxis=[[1, 0, 0], [0, 1, 0]])
+            c.changeDynamics(b, 1, lateralFriction=COLUMN_FRICTION)
+            c.setJointMotorControlArray(b, [0, 1], p.VELOCITY_CONTROL, targetVelocities=[0, 0],
+                                        forces=[COHESION_N] * 2)
+            c.setCollisionFilterPair(b, tbl, 1, -1, 0)
             bodies.append(b)
-            xy.append((xs[i], xs[j]))
-    return bodies, np.array(xy)
+    return bodies
 
 
-def displacements(c, bodies, xy0) -> np.ndarray:
-    pos = np.array([c.getBasePositionAndOrientation(b)[0] for b in bodies])
-    check_finite(pos)
-    return np.linalg.norm(pos[:, :2] - xy0, axis=1)
+def displacements(c, bodies) -> np.ndarray:
+    """(n,) horizontal displacement of each column from its start, m."""
+    q = np.array([[st[0] for st in c.getJointStates(b, [0, 1])] for b in bodies])
+    check_finite(q)
+    return np.linalg.norm(q, axis=1)
 
 
 def lasagne_score(d: np.ndarray) -> float:
-    """The authors' cutting score from per-sphere displacements (m)."""
-    moved = d[d >= 0.001]
-    med = float(np.median(moved)) if moved.size else 0.0
-    return (1.0 - med) * (1.0 - float(np.mean(d >= 0.05)))
+    """Cut quality from per-column displacements ``d`` (n,) in m: 1 - the mean of
+    min(1, d / MESS_M).  1 = no column moved (a clean cut), 0 = every column displaced by
+    MESS_M or more (the lasagne crushed or dragged)."""
+    return 1.0 - float(np.mean(np.minimum(1.0, np.asarray(d, float) / MESS_M)))
 
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
-    rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK)
+    rot = jitter_rotation(rng, 2.0 * jitter) @ size_axis_rotation(geom, TASK, largest=False)
     act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
     half = N_GRID * PITCH_M / 2
     start_x = -half - 0.005
     offset = np.array([start_x - act[:, 0].max(),
                        -0.5 * (act[:, 1].max() + act[:, 1].min()) + rng.uniform(-1, 1) * 0.001 * jitter,
                        TABLE_TOP_Z + 0.001 - act[:, 2].min()])
-    c.setGravity(0, 0, 0)  # see the module docstring: no gravity, no dish contacts
-    bodies, xy0 = build_lasagne(c)
     tbl = table(c)
-    c.setCollisionFilterGroupMask(tbl, -1, GROUP_TABLE, GROUP_TOOL)
+    bodies = build_lasagne(c, tbl)
     rig = build_rig(c, geom, rot, offset, [(p.JOINT_PRISMATIC, (1, 0, 0), offset)], visual=visual)
-    # the tool's links keep PyBullet's default group 1 (= GROUP_TOOL) and mask (all): group
-    # masks set on multibody links have no effect in PyBullet 3.2.7, on rigid bodies they do
     scene = {"rig": rig, "targets": bodies}
     if visual:
         return np.nan, "", scene
@@ -105,7 +114,7 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     travel = 2 * half + 0.01 + float(np.ptp(act[:, 0]))
     touched = False
     watch = StallWatch(SPEED_CUT, DT_S, 0.0)
-    max_steps = int(3 * travel / SPEED_CUT / DT_S) + 1
+    max_steps = int(1.5 * travel / SPEED_CUT / DT_S) + 1
     for step in range(max_steps):
         v = SPEED_CUT if touched else SPEED_FREE
         c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=v, force=100)
@@ -121,5 +130,5 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
         return np.nan, "timeout", scene
     if not touched:
         return np.nan, "no contact", scene
-    d = displacements(c, bodies, xy0)
-    return lasagne_score(np.repeat(d, 2)), "", scene
+    d = displacements(c, bodies)
+    return lasagne_score(d), "", scene

@@ -49,7 +49,7 @@ LIFT_M = 0.15
 LIFT_SPEED = 0.15
 HOLD_S = 0.3
 JOINT_FRICTION_NM = 0.02
-SCORE_RANGE = (0.0, 4.0)  # the authors' lifting score
+SCORE_RANGE = (0.0, 3.0)  # the authors' lifting score: at best 4 - 1 (f = 1, flat, at height)
 
 
 def build_pancake(c, center_xy, rng=None):

@@ -26,15 +26,20 @@ TASK_FRAMES = {
 }
 
 
-def task_rotation(geom: ToolGeometry, task: str) -> np.ndarray:
-    """Rotation (3, 3) from the p-tool's canonical frame to the task's world frame."""
+def task_rotation(geom: ToolGeometry, task: str, bowl_by_opening: bool = False) -> np.ndarray:
+    """Rotation (3, 3) from the p-tool's canonical frame to the task's world frame.
+
+    ``bowl_by_opening``: a one-part bowl (grasp = action superparaboloid, zero grasp -> action
+    vector) is held by its rim with its opening as the task faces (scooping: to receive the
+    grains), instead of along its axis as any one-part tool."""
     faces, direction = (np.asarray(x, float) for x in TASK_FRAMES[task])
     c = geom.action_center
     f = geom.action_axis
-    if np.linalg.norm(c) < 1e-6:  # one-part tool (grasp = action): only the facing is defined
+    if bowl_by_opening and np.linalg.norm(c) < 1e-6 and geom.action.kind == "superparaboloid":
         rot, _ = Rotation.align_vectors([faces], [f])
         return rot.as_matrix()
-    d = c / np.linalg.norm(c)
+    # a one-part stick or blade is held along its long axis (the grasp part's z)
+    d = c / np.linalg.norm(c) if np.linalg.norm(c) > 1e-6 else np.array([0.0, 0.0, 1.0])
     if abs(float(np.dot(f, d))) > 0.999:  # degenerate secondary: align the primary only
         rot, _ = Rotation.align_vectors([direction], [d])
     else:

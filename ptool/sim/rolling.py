@@ -14,15 +14,24 @@ PyBullet translation and departures:
   one-multibody advice for the dough.  Joint friction 5 N becomes a velocity motor with target 0 and force limit 5 N;
   damping 1 is the joint damping.  A cell can only be pushed down, never below 3 mm (the height
   at which the authors' score is perfect), so the best score is 10.
-- Tool placement by the rolling task frame (action axis along y, grasp -> action along
-  (1, 0, -1)/sqrt 2).  The spin joint's axis is y through the ACTION part's centre (a rolling pin
-  turns about its own axis).  Only the action part touches the dough (the grasp part, which the
-  spin swings round the action axis, is held by the hand and does not collide): departure.
-- Motions: start with the action part's lowest point 3 mm above the highest cell and its centre
-  over the dough's near edge; descend at 0.2 m/s while spinning at 15 rad/s until contact; then
-  spin at 10 rad/s (motor force limit 5 N m), press down with 100 N (torque-controlled z joint) and
-  move along +x at 0.25 m/s (speed not given by the authors) until the action part has crossed
-  the far edge.
+- Placement (departure, issue 13): the action part's LONGEST axis lies exactly along y,
+  horizontal and across the motion, whatever the grasp direction (a roller turns about its long
+  axis); grasp -> action as close as possible to (1, 0, -1)/sqrt 2, the handle up and behind.
+  The task frame's rule (grasp -> action exact) pushed a rolling pin in end first.
+- The spin joint's axis is y through the action part's centre, driven as the authors' (15 rad/s
+  until contact, then 10 rad/s, force limit 5 N m; 10 rad/s x 2.5 cm is the 0.25 m/s advance).
+- Departure (issue 13): the WHOLE tool touches the dough and the table.  A part wider than the
+  roller keeps it off the dough (a hammer's head holds its handle up), and a part off the roll
+  axis (a mug's handle, a spatula's blade, a hammer's head) is swung round by the spin into the
+  dough and stalls the tool: only a body that can turn about its long axis rolls.
+- The hand's mass, HAND_KG = 0.5 kg, rides on the pressing joint (100 N on a 5 g pencil is not
+  a stable system at 1/120 s), and the table stops the tool by a joint limit (100 N on a light
+  tool tunnels through the table's box).
+- Motions: start with the tool's lowest point 3 mm above the highest cell and the action part's
+  centre over the dough's near edge; descend at 0.2 m/s until contact; then press down with
+  100 N (torque-controlled z joint) and move along +x at 0.25 m/s (speed not given by the
+  authors; force limit 200 N) until the action part has crossed the far edge.
+- Score: the authors' formula, [0, 10] (10: every cell at 3 mm).
 - Time step 1/120 s, 10 solver iterations.  Failure: no contact during the descent ("no
   contact"); no progress for 0.3 s ("stuck").
 - Trials differ by their random initial heights (and placement jitter after trial 0).
@@ -32,9 +41,9 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from .placement import jitter_rotation, task_rotation
+from .placement import jitter_rotation, size_axis_rotation
 from .tool_body import ToolGeometry
-from .world import TABLE_TOP_Z, StallWatch, build_rig, check_finite, table
+from .world import DUMMY_MASS_KG, TABLE_TOP_Z, StallWatch, build_rig, check_finite, table
 
 TASK = "rolling_dough"
 DT_S = 1 / 120
@@ -49,9 +58,11 @@ H_FLOOR = 0.003
 CELL_FRICTION_N = 5.0
 CELL_DAMPING = 1.0
 PRESS_N = 100.0
-SPIN_FREE, SPIN_PRESSED = 15.0, 10.0
 ADVANCE_SPEED = 0.25
 DESCENT_SPEED = 0.2
+HAND_KG = 0.5  # the hand moving the tool: its mass rides on the pressing joint
+SPIN_FREE, SPIN_PRESSED = 15.0, 10.0  # rad/s, the authors' (10 rad/s x 2.5 cm = the 0.25 m/s advance)
+SPIN_NM = 5.0
 SCORE_RANGE = (0.0, 10.0)  # the authors' rolling score (10 = all cells at 3 mm)
 
 
@@ -95,40 +106,37 @@ def dough_score(h: np.ndarray) -> float:
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
     heights = rng.uniform(H_MIN, H_MAX, (N_CELLS, N_CELLS))
-    rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK)
-    act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
+    rot = jitter_rotation(rng, 2.0 * jitter) @ size_axis_rotation(geom, TASK, largest=True)
+    pts = geom.vertices @ rot.T
     ac = geom.action_center @ rot.T
     half = N_CELLS * CELL_M / 2
     start_x = -half + rng.uniform(-1, 1) * 0.003 * jitter
     offset = np.array([start_x - ac[0], -ac[1] + rng.uniform(-1, 1) * 0.003 * jitter,
-                       TABLE_TOP_Z + heights.max() + 0.003 - act[:, 2].min()])
+                       TABLE_TOP_Z + heights.max() + 0.003 - pts[:, 2].min()])
     pivot = offset + ac
     cells = build_dough(c, heights)
     tbl = table(c)
     rig = build_rig(c, geom, rot, offset,
                     [(p.JOINT_PRISMATIC, (1, 0, 0), pivot), (p.JOINT_PRISMATIC, (0, 0, 1), pivot),
-                     (p.JOINT_REVOLUTE, (0, 1, 0), pivot)], visual=visual)
+                     (p.JOINT_REVOLUTE, (0, 1, 0), pivot)],
+                    visual=visual, drive_masses=(DUMMY_MASS_KG, HAND_KG, DUMMY_MASS_KG))
     # (collision group masks do not work on multibody links in PyBullet 3.2.7: filter pairs)
     for b in cells:  # cells never touch the table
         c.setCollisionFilterPair(b, tbl, 0, -1, 0)
-    for link, owner in zip(rig.tool_links, geom.piece_part):
-        if owner == "grasp":  # the grasp part (held by the hand) touches nothing
-            c.setCollisionFilterPair(rig.body, tbl, link, -1, 0)
-            for b in cells:
-                c.setCollisionFilterPair(rig.body, b, link, 0, 0)
-    # the tool can never go below the table top
-    c.changeDynamics(rig.body, 1, jointLowerLimit=TABLE_TOP_Z - float(offset[2] + act[:, 2].min()),
+    # the table stops the tool (a joint limit: 100 N on a light tool tunnels through a box)
+    c.changeDynamics(rig.body, 1, jointLowerLimit=TABLE_TOP_Z - float(offset[2] + pts[:, 2].min()),
                      jointUpperLimit=1.0)
     scene = {"rig": rig, "targets": cells}
     if visual:
         return np.nan, "", scene
     cell_ids = set(cells)
+    act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
     end_x = half + float(act[:, 0].max() - ac[0])
     touched = False
     for step in range(int(0.5 / DT_S)):
         c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=200)
         c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=-DESCENT_SPEED, force=200)
-        c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=SPIN_FREE, force=5)
+        c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=SPIN_FREE, force=SPIN_NM)
         c.stepSimulation()
         if any(cp[2] in cell_ids for cp in c.getContactPoints(bodyA=rig.body)):
             touched = True
@@ -137,11 +145,11 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
         return np.nan, "no contact", scene
     travel = end_x - start_x
     watch = StallWatch(ADVANCE_SPEED, DT_S, c.getJointState(rig.body, 0)[0])
+    c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=0, force=0)
     for step in range(int(3 * travel / ADVANCE_SPEED / DT_S) + 1):
         c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=ADVANCE_SPEED, force=200)
-        c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=0, force=0)
         c.setJointMotorControl2(rig.body, 1, p.TORQUE_CONTROL, force=-PRESS_N)
-        c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=SPIN_PRESSED, force=5)
+        c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=SPIN_PRESSED, force=SPIN_NM)
         c.stepSimulation()
         x = c.getJointState(rig.body, 0)[0]
         if x >= travel:

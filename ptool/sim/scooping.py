@@ -87,7 +87,7 @@ def drop_grains(c, rng, top_z) -> list:
 
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
-    rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK)
+    rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK, bowl_by_opening=True)
     act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
     floor_z = TABLE_TOP_Z
     mid = 0.5 * (act.max(axis=0) + act.min(axis=0))

@@ -94,13 +94,15 @@ class Rig:
 
 
 def build_rig(c, geom: ToolGeometry, rot: np.ndarray, offset, drives, friction=0.6,
-              rgba=(0.25, 0.45, 0.95, 1), visual: bool = False) -> Rig:
+              rgba=(0.25, 0.45, 0.95, 1), visual: bool = False, drive_masses=None) -> Rig:
     """Put the p-tool (rotated by ``rot``, shifted by ``offset``) on a chain of driving joints.
 
     Parameters
     ----------
     drives : list of (joint_type, axis (3,), pivot (3,)) in world coordinates, chain order;
         joint_type is p.JOINT_PRISMATIC or p.JOINT_REVOLUTE.
+    drive_masses : (n_drive,) kg of each driving link (default DUMMY_MASS_KG each): a hand's
+        mass on a link moves with everything after it.
     """
     offset = np.asarray(offset, float)
     n_drive = len(drives)
@@ -108,7 +110,7 @@ def build_rig(c, geom: ToolGeometry, rot: np.ndarray, offset, drives, friction=0
     prev = np.zeros(3)
     for k, (jt, axis, pivot) in enumerate(drives):
         pivot = np.asarray(pivot, float)
-        masses.append(DUMMY_MASS_KG)
+        masses.append(DUMMY_MASS_KG if drive_masses is None else float(drive_masses[k]))
         cols.append(-1)
         viss.append(-1)
         poss.append((pivot - prev).tolist())
