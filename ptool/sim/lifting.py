@@ -10,12 +10,17 @@ pancake centre's height against the expected lifted height.
 PyBullet translation and departures:
 
 - The pancake is ONE floating-base multibody: the centre sphere is the base; 8 spokes, each an
-  inner sphere at 2 cm and an outer sphere at 4 cm (1 cm diameter, 17 spheres, 50 g in all), each
-  hinged to the one inside it by a revolute joint about the tangent.  "Soft" joints become
-  velocity motors with target 0 and a 0.02 N m force limit (they yield under larger torques); a
-  free hinge (no motor) or a position motor was unstable at 1/120 s, and every sphere gets the
-  rotational inertia of a 30 g ball (1e-6 kg m^2) for the same reason.  (The authors' exact
-  sphere count is not given; 17 keeps a run cheap.)
+  inner sphere at 2 cm and an outer sphere at 4 cm (17 spheres, 50 g in all), each hinged to the
+  one inside it by a revolute joint about the tangent.  "Soft" joints become velocity motors
+  with target 0 and a 0.02 N m force limit (they yield under larger torques); a free hinge (no
+  motor) or a position motor was unstable at 1/120 s, and every sphere gets the rotational
+  inertia 1e-6 kg m^2 for the same reason.  (The authors' exact sphere count is not given; 17
+  keeps a run cheap.)
+- Departure (issue 13): spheres of 6 mm diameter (the authors' are 1 cm): a real pancake is a
+  few mm thick, and no blade fitted thicker than 5 mm could get under 1 cm spheres, so the
+  world scored the pancake pinched against the back wall and dragged up by friction; and the
+  back wall is smooth (friction 0), so a pinched pancake slides down.  Chinese knives rose from
+  1.6 to 2.3, squeegees fell from 2.4 to 1.4 (ToolWeb subset of 437 p-tools).
 - The pancake lies on the table (the "block"); a static back wall stands 1 cm beyond it.
 - Placement: lifting task frame (grasp -> action along +x, action axis up); the lowest point of
   the ACTION part rests 0.5 mm above the table top, its front 5 mm behind the pancake.  The grasp
@@ -40,7 +45,7 @@ from .world import TABLE_TOP_Z, build_rig, check_finite, static_box
 TASK = "lifting_pancake"
 DT_S = 1 / 120
 SOLVER_ITERATIONS = 10
-SPHERE_R = 0.005
+SPHERE_R = 0.003  # a 6 mm thick pancake: a blade can get under its rim (1 cm spheres: none could)
 RING_RADII = (0.02, 0.04)
 N_SPOKES = 8
 PANCAKE_MASS_KG = 0.05
@@ -49,6 +54,7 @@ LIFT_M = 0.15
 LIFT_SPEED = 0.15
 HOLD_S = 0.3
 JOINT_FRICTION_NM = 0.02
+WALL_FRICTION = 0.0  # a smooth back wall: a pancake pinched against it is not lifted by friction
 SCORE_RANGE = (0.0, 3.0)  # the authors' lifting score: at best 4 - 1 (f = 1, flat, at height)
 
 
@@ -124,7 +130,8 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     offset = np.array([front - act[:, 0].max(), pan_xy[1] - act[:, 1].mean(),
                        TABLE_TOP_Z + 0.0005 - act[:, 2].min()])
     wall_x = pan_xy[0] + r_out + 0.01
-    wall = static_box(c, (0.01, 0.15, 0.03), (wall_x + 0.01, 0.0, TABLE_TOP_Z + 0.03))
+    wall = static_box(c, (0.01, 0.15, 0.03), (wall_x + 0.01, 0.0, TABLE_TOP_Z + 0.03),
+                      friction=WALL_FRICTION)
     tbl = static_box(c, (0.6, 0.6, 0.02), (0.0, 0.0, TABLE_TOP_Z - 0.02))
     pancake = build_pancake(c, pan_xy)
     grasp_pt = offset.copy()
