@@ -10,8 +10,8 @@ PyBullet translation and departures:
 - The nail is one multibody: the block (static base) and the nail as a prismatic-z link.  Joint
   friction 300 N becomes a velocity motor with target 0 and force limit 300 N; damping 10 is the
   joint damping.  Departure: the nail stands out 50 mm (not 15) and can be driven 50 mm (joint
-  limit): sinking it costs 15 J, more than any ToolWeb tool delivers, so the best tools are told
-  apart instead of all reaching the end of a 15 mm travel (52 % of the tools did).
+  limit): sinking it costs 15 J, more than all but a few ToolWeb tools deliver, so the best tools
+  are told apart instead of all reaching the end of a 15 mm travel (52 % of the tools did).
 - The tool is placed by the hammering task frame (grasp -> action along +z, action axis along
   +x), its grasp centre 0.3 m from the elbow along the arm (+z); the nail stands where the action
   part's centre passes at 90 degrees, its top 2 mm below the lowest point of the action part's
