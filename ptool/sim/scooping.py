@@ -10,12 +10,12 @@ PyBullet translation and departures:
   or a mug's cavity holds a few of them), 1 g each (0.1 g against a tool of up to 1 kg makes the
   contact solver jitter), friction 0.5, dropped on the action part from just above it.
 - The box is sized to what it holds: its inside is the grain lattice's footprint or the action
-  part's, whichever is larger, plus 5 mm, with 8 cm walls.  Departure from the previous world,
-  whose fixed 15.5 x 21.3 cm box failed every bowl ("does not fit") although people rate bowls
-  as the best scoops.
+  part's, whichever is larger, plus 5 mm (8 mm around an action part), with 8 cm walls.
+  Departure from the previous world, whose fixed 15.5 x 21.3 cm box failed every bowl ("does
+  not fit") although people rate bowls as the best scoops.
 - The action part starts at the bottom of the box (lowest point 2 mm above the floor, placed
   by the scooping task frame: grasp -> action along +x, action axis up, so a bowl opens
-  upwards; a one-part tool such as a bowl is placed by its action axis alone).  Only the action
+  upwards; a one-part bowl is placed by its opening alone).  Only the action
   part touches the grains and the box: the grasp part is held by the hand, over the wall.
 - The scoop: the grains settle for 0.2 s; the tool is lifted 0.15 m in 0.3 s while it is tipped
   about x by TILT_RAD = 60 degrees, then held for 0.6 s.  Departure: the authors lift straight
@@ -94,7 +94,7 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     offset = np.array([-mid[0], -mid[1], floor_z + 0.002 - act[:, 2].min()])
     offset[:2] += rng.uniform(-1, 1, 2) * 0.003 * jitter
     lattice = 0.5 * PITCH_M * np.array(GRAINS[:2], float)
-    inner = np.maximum(lattice, 0.5 * np.ptp(act[:, :2], axis=0) + 0.003) + MARGIN_M
+    inner = np.maximum(lattice, 0.5 * np.ptp(act[:, :2], axis=0) + 0.003) + MARGIN_M  # (2,) m
     box = build_box(c, inner, floor_z)
     pivot = offset + mid
     rig = build_rig(c, geom, rot, offset, [(p.JOINT_PRISMATIC, (0, 0, 1), pivot),
