@@ -77,7 +77,13 @@ stages:
       deps:
         - notebooks/03_simulate.ipynb
         - data/ptools/toolweb.parquet
+        - data/raw/toolweb/groundtruth_hammering_nail.csv    # people's ratings, for the
+        - data/raw/toolweb/groundtruth_lifting_pancake.csv   # agreement figure
+        - data/raw/toolweb/groundtruth_scooping_grains.csv
+        - data/labels/toolweb_rolling_cutting_hand.csv
         - ptool/__init__.py
+        - ptool/data/__init__.py
+        - ptool/data/labels.py
         - ptool/errors.py
         - ptool/geometry/__init__.py
         - ptool/geometry/ptool.py

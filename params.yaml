@@ -56,6 +56,8 @@ simulate:
   seed: 0
   on_invalid: fail
   scenes: 3
+  toolweb_dir: data/raw/toolweb   # people's ratings: ToolWeb's own files ...
+  labels_dir: data/labels          # ... and our hand labels (the agreement figure)
 
 testsets:
   raw_dir: data/raw

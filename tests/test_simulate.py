@@ -5,10 +5,10 @@ import pytest
 
 from ptool.errors import PtoolError
 from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.sim import hammering, world
+from ptool.sim.batch import simulate_many
 from ptool.sim.run import simulate, simulate_run
 from ptool.tasks import TASKS
-from ptool.sim.batch import simulate_many
-from ptool.sim import world
 from sim_tools import (BLADE, BOTTLE, BOWL, FLAT, FORK, HAMMER, MUG, PIN, SPATULA, STICK)
 
 ORDERINGS = [
@@ -32,7 +32,7 @@ def test_better_tool_scores_higher(task, good, bad, kind):
 
 def test_hammer_drives_nail_millimetres():
     r = simulate(HAMMER, "hammering_nail", trials=1)
-    assert 0.002 < r.value <= 0.0151
+    assert 0.002 < r.value < hammering.NAIL_TRAVEL_M
 
 
 def test_same_seed_same_value_and_trials_differ():
@@ -88,8 +88,6 @@ def _nan(c, geom, rng, jitter=1.0, visual=False):
                                          (_crash, "error: RuntimeError"),
                                          (_nan, "unstable physics")])
 def test_exploding_run_is_a_failed_run_not_a_crash(monkeypatch, tmp_path, fake, reason):
-    from ptool.sim import hammering
-
     monkeypatch.setattr(hammering, "run", fake)
     r = simulate_run(HAMMER, "hammering_nail")
     assert not r.ok and np.isnan(r.value) and r.reason.startswith(reason)

@@ -3,8 +3,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ptool.evaluation.validation import (FoldData, category, fit_fold_gp, fold_metrics,
-                                         grouped_folds, training_runs)
+from ptool.data.labels import category
+from ptool.evaluation.validation import FoldData, fit_fold_gp, fold_metrics, grouped_folds, training_runs
 from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
 
 TOOLS = [f"{c}_{i}_3dwh" for c, n in (("bottle", 5), ("hammer", 3), ("mug", 4), ("spoon", 2),

@@ -57,6 +57,33 @@ def read_extra_labels(path: Path, masses: pd.Series) -> pd.DataFrame:
     return frame[["tool", "task", "rating", "mass_kg", "source"]].assign(dataset="toolweb")
 
 
+HAND_LABELS = "toolweb_rolling_cutting_hand.csv"
+CATEGORY_SPELLING = {"fyingpan": "fryingpan"}   # one ToolWeb file name's typo
+
+
+def category(tool: str) -> str:
+    """A ToolWeb tool's category: its name's stem (``bottle_10_3dwh`` -> ``bottle``)."""
+    stem = tool.split("_")[0].lower()
+    return CATEGORY_SPELLING.get(stem, stem)
+
+
+def toolweb_ratings(toolweb_dir: str | Path, labels_dir: str | Path) -> pd.DataFrame:
+    """People's ratings of ToolWeb tools, read from ToolWeb's files alone: its own
+    ``groundtruth_<task>.csv`` files and the hand labels (``HAND_LABELS`` in ``labels_dir``).
+    Columns tool, task, rating, category; a tool listed twice with different ratings for a task
+    is dropped as ambiguous."""
+    files = sorted(Path(toolweb_dir).glob("groundtruth_*_*.csv"))
+    if not files:
+        raise PtoolError(f"{toolweb_dir}: no groundtruth_<task>.csv files; run the datasets "
+                         "stage first (dvc repro datasets)")
+    upstream = pd.concat([_read_label_file(f) for f in files], ignore_index=True)
+    upstream = upstream.drop_duplicates(["tool", "task", "rating"])
+    upstream = upstream[~upstream.duplicated(["tool", "task"], keep=False)]
+    hand = pd.read_csv(Path(labels_dir) / HAND_LABELS)
+    table = pd.concat([upstream, hand], ignore_index=True)[["tool", "task", "rating"]]
+    return table.assign(category=table.tool.map(category)).reset_index(drop=True)
+
+
 def toolweb_masses(labels: pd.DataFrame) -> pd.Series:
     """Mass (kg) of every ToolWeb tool in ToolWeb's own label files, indexed by tool name.
 

@@ -24,6 +24,7 @@ import pandas as pd
 from scipy.stats import spearmanr
 
 from ptool.assessment.assess import Candidates, candidates, choose
+from ptool.data.labels import category
 from ptool.errors import PtoolError
 from ptool.evaluation.rating import constant_ratings, scw_descriptors, train_scw
 from ptool.io import Cloud, load_cloud
@@ -36,11 +37,6 @@ from ptool.learning.stage import KINDS, ptool_keys, training_values
 
 METHODS = ("ours", "scw", "constant", "physics", "gp_toolweb")
 VALUES = {"physics": "physics_value", "gp_toolweb": "gp_toolweb_value", "ours": "value"}
-
-
-def category(tool: str) -> str:
-    """A ToolWeb tool's category: its name's stem (``bottle_10_3dwh`` -> ``bottle``)."""
-    return tool.split("_")[0].lower()
 
 
 def grouped_folds(tools, k: int, seed: int) -> dict[str, int]:

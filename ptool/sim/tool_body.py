@@ -46,6 +46,14 @@ class ToolGeometry:
     vertices: np.ndarray = field(repr=False, default=None)
 
     @property
+    def grasp(self) -> Superquadric:
+        return self.ptool.grasp
+
+    @property
+    def action(self) -> Superquadric:
+        return self.ptool.action
+
+    @property
     def action_center(self) -> np.ndarray:
         return self.ptool.action_center
 
