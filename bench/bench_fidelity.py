@@ -70,7 +70,7 @@ def run_task(table, task, ratings, workers, seed, values_dir=None) -> dict:
 
 
 def main(argv=None) -> dict:
-    from ptool.sim.run import TASKS
+    from ptool.tasks import TASKS
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tasks", nargs="+", default=list(TASKS), choices=TASKS)

@@ -75,7 +75,7 @@ def main(argv=None) -> dict:
                     help="skip the agreement with ToolWeb's hand labels (all 1564 p-tools)")
     args = ap.parse_args(argv if argv is not None else [])
     from ptool.sim.batch import simulate_many
-    from ptool.sim.run import TASKS
+    from ptool.tasks import TASKS
 
     all_ptools = training_ptools(TOOLWEB)
     rng = np.random.default_rng(args.seed)

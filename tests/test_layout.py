@@ -64,3 +64,15 @@ def test_importing_geometry_loads_nothing_above_it():
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
                          check=True).stdout
     assert set(eval(out)) <= {"geometry", "errors", "io"}, out
+
+
+@pytest.mark.parametrize("script", sorted(p.stem for p in (ROOT / "bench").glob("bench_*.py")))
+def test_benchmarks_run_their_imports(script):
+    """Every benchmark's imports, its functions' included, name modules that exist."""
+    import importlib
+
+    path = ROOT / "bench" / f"{script}.py"
+    for name in imported_modules(path.read_text(), "bench"):
+        if name.startswith("ptool.") and name not in module_sources({name}):
+            module, _, attribute = name.rpartition(".")
+            assert hasattr(importlib.import_module(module), attribute), f"{script}: {name}"
