@@ -7,23 +7,15 @@ import pytest
 from plyfile import PlyData, PlyElement
 
 from ptool.cli import main
-from ptool.learning.gp import TaskFunction
 from ptool.io import Cloud, save_ply
-from ptool.learning.model_files import TaskModel
-from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_UPPER
 from ptool.tasks import TASKS
+from model_tools import small_models
 
 
 @pytest.fixture(scope="module")
 def models(tmp_path_factory):
     """A folder with a small task model for every task."""
-    folder = tmp_path_factory.mktemp("models")
-    rng = np.random.default_rng(0)
-    X = rng.uniform(VECTOR_LOWER, VECTOR_UPPER, (60, 21))
-    gp = TaskFunction(optimize=False).fit(X, X[:, 2])
-    for task in TASKS:
-        TaskModel(task, gp, (0.1, 0.2, 0.3), X[0], ("superquadric",) * 2).save(folder)
-    return folder
+    return small_models(tmp_path_factory.mktemp("models"), 60)
 
 
 def stick(n=2000, seed=0):

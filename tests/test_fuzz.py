@@ -26,11 +26,9 @@ from plyfile import PlyData, PlyElement
 
 from ptool.cli import main
 from ptool.errors import PtoolError
-from ptool.learning.gp import TaskFunction
 from ptool.io import Cloud, load_cloud, save_ply
-from ptool.learning.model_files import TaskModel
-from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_UPPER
 from ptool.tasks import TASKS
+from model_tools import small_models
 
 SCALE = float(os.environ.get("PTOOL_FUZZ_SCALE", "1"))
 EXAMPLES = {"load": 600, "assess": 80, "ingest": 50}
@@ -284,13 +282,7 @@ def check_run(argv: list[str], capfd, folder: Path, outputs: list[Path]) -> int:
 @pytest.fixture(scope="module")
 def models(tmp_path_factory):
     """A folder with a small, fast task model for every task."""
-    folder = tmp_path_factory.mktemp("models")
-    rng = np.random.default_rng(0)
-    X = rng.uniform(VECTOR_LOWER, VECTOR_UPPER, (40, 21))
-    gp = TaskFunction(optimize=False).fit(X, X[:, 2])
-    for task in TASKS:
-        TaskModel(task, gp, (0.1, 0.2, 0.3), X[0], ("superquadric",) * 2).save(folder)
-    return folder
+    return small_models(tmp_path_factory.mktemp("models"), 40)
 
 
 @pytest.fixture
@@ -299,6 +291,17 @@ def workdir():
     folder = Path(tempfile.mkdtemp(prefix="ptool-fuzz-"))
     yield folder
     shutil.rmtree(folder, ignore_errors=True)
+
+
+def write_case(folder: Path, case) -> Path:
+    """Write one drawn input into ``folder``: (name, bytes) of a mutated file, or (geometry,
+    format, variant) of a generated cloud; return its path."""
+    if isinstance(case[0], str):
+        path = folder / case[0]
+        path.write_bytes(case[1])
+        return path
+    (_, points), fmt, variant = case
+    return write_generated(folder, fmt, points, variant)
 
 
 def fresh(folder: Path) -> Path:
@@ -315,12 +318,7 @@ def fresh(folder: Path) -> Path:
 def test_load_cloud(case, workdir, capfd):
     TRIED["load"] += 1
     folder = fresh(workdir)
-    if isinstance(case[0], str):
-        path = folder / case[0]
-        path.write_bytes(case[1])
-    else:
-        (_, points), fmt, variant = case
-        path = write_generated(folder, fmt, points, variant)
+    path = write_case(folder, case)
     with Terminal(capfd) as term:
         try:
             cloud = load_cloud(path)
@@ -348,12 +346,7 @@ def test_load_cloud(case, workdir, capfd):
 def test_assess(case, task, out, mass, models, workdir, capfd):
     TRIED["assess"] += 1
     folder = fresh(workdir)
-    if isinstance(case[0], str):
-        path = folder / case[0]
-        path.write_bytes(case[1])
-    else:
-        (_, points), fmt, variant = case
-        path = write_generated(folder, fmt, points, variant)
+    path = write_case(folder, case)
     argv = ["assess", str(path), "--task", task, "--mass", mass, "--models", str(models)]
     outputs = []
     if out is not None:
@@ -375,12 +368,7 @@ def test_assess(case, task, out, mass, models, workdir, capfd):
 def test_ingest(case, category, out, workdir, capfd):
     TRIED["ingest"] += 1
     folder = fresh(workdir)
-    if isinstance(case[0], str):
-        path = folder / case[0]
-        path.write_bytes(case[1])
-    else:
-        (_, points), fmt, variant = case
-        path = write_generated(folder, fmt, points, variant)
+    path = write_case(folder, case)
     argv = ["ingest", str(path), "--category", category, "--points", "100",
             "--params", str(folder / "none.yaml")]
     target = path.with_name(path.stem + "_ingested.ply") if out is None else \

@@ -12,21 +12,14 @@ from ptool.cli import main
 from ptool.errors import PtoolError
 from ptool.learning.gp import TaskFunction
 from ptool.io import Cloud, atomic_write, check_output, load_cloud, save_ply
-from ptool.learning.model_files import TaskModel
-from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_UPPER
 from ptool.geometry.segmentation import estimate_normals
 from ptool.tasks import TASKS
+from model_tools import small_models
 
 
 @pytest.fixture(scope="module")
 def models(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("models")
-    rng = np.random.default_rng(0)
-    X = rng.uniform(VECTOR_LOWER, VECTOR_UPPER, (40, 21))
-    gp = TaskFunction(optimize=False).fit(X, X[:, 2])
-    for task in TASKS:
-        TaskModel(task, gp, (0.1, 0.2, 0.3), X[0], ("superquadric",) * 2).save(folder)
-    return folder
+    return small_models(tmp_path_factory.mktemp("models"), 40)
 
 
 def sheet(n=300, thickness=0.0, seed=0):
