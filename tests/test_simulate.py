@@ -4,10 +4,12 @@ import pandas as pd
 import pytest
 
 from ptool.errors import PtoolError
-from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.geometry.ptool import VECTOR_NAMES, PTool
 from ptool.sim import hammering, world
 from ptool.sim.batch import simulate_many
+from ptool.sim.placement import placement
 from ptool.sim.run import simulate, simulate_run
+from ptool.sim.tool_body import tool_geometry
 from ptool.tasks import TASKS
 from sim_tools import (BLADE, BOTTLE, BOWL, FLAT, FORK, HAMMER, MUG, PIN, SPATULA, STICK)
 
@@ -142,3 +144,16 @@ def test_ptool_object_same_as_its_vector():
     obj = PTool.from_vector(HAMMER)
     np.testing.assert_allclose(simulate(obj, "hammering_nail", trials=1).values,
                                simulate(HAMMER, "hammering_nail", trials=1).values)
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_one_placement_for_the_world_and_the_assessment(task):
+    """The rotation an assessment reports (from the PTool) is the one the world uses (from its
+    collision pieces); a roller's longest axis lies across the motion (y)."""
+    pin = PTool.from_vector(PIN)
+    rot = placement(pin, task)
+    np.testing.assert_allclose(rot, placement(tool_geometry(PIN), task), atol=1e-12)
+    np.testing.assert_allclose(rot @ rot.T, np.eye(3), atol=1e-9)
+    if task == "rolling_dough":
+        longest = pin.action.rotation[:, int(np.argmax(pin.action.scale))]
+        assert abs((rot @ longest)[1]) == pytest.approx(1.0)

@@ -32,7 +32,7 @@ from ptool.io import Cloud, validated
 from ptool.learning.calibration import ratings_from_thresholds
 from ptool.learning.model_files import TaskModel, load_task_model
 from ptool.paths import default_models_dir
-from ptool.sim.placement import task_rotation
+from ptool.sim.placement import placement
 from ptool.tasks import TASKS, check_task
 
 MAX_POINTS = 20_000          # points kept for segmentation and fitting
@@ -219,7 +219,7 @@ def choose(cands: Candidates, model: TaskModel) -> Assessment:
     to_ptool = cloud_to_ptool(row)
     rotation, offset = to_ptool[:3, :3], to_ptool[:3, 3]
     back = rotation.T                                  # p-tool frame -> cloud frame
-    to_task = task_rotation(ptool, model.task) @ rotation
+    to_task = placement(ptool, model.task) @ rotation
     return Assessment(
         task=model.task, rating=int(rating[0]), value=float(value[best]),
         std=float(std[0]), ptool=ptool,

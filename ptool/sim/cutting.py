@@ -38,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from .placement import jitter_rotation, size_axis_rotation
+from .placement import jitter_rotation, placement
 from .tool_body import ToolGeometry
 from .world import TABLE_TOP_Z, StallWatch, build_rig, check_finite, table
 
@@ -97,7 +97,7 @@ def lasagne_score(d: np.ndarray) -> float:
 
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
-    rot = jitter_rotation(rng, 2.0 * jitter) @ size_axis_rotation(geom, TASK, largest=False)
+    rot = jitter_rotation(rng, 2.0 * jitter) @ placement(geom, TASK)
     act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
     half = N_GRID * PITCH_M / 2
     start_x = -half - 0.005

@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from .placement import jitter_rotation, task_rotation
+from .placement import jitter_rotation, placement
 from .tool_body import ToolGeometry
 from .world import TABLE_TOP_Z, build_rig, check_finite, in_contact
 
@@ -58,7 +58,7 @@ CONTACT_TIMEOUT_S = 0.3
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
     """Run one trial; return (score, reason, scene) — reason "" when the run is valid."""
-    rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK)
+    rot = jitter_rotation(rng, 2.0 * jitter) @ placement(geom, TASK)
     pivot = np.array([0.0, 0.0, TABLE_TOP_Z + 0.25])
     offset = pivot + np.array([0.0, 0.0, ARM_M])          # grasp centre
     # where the action part is after a +90 degree swing about y: (x, y, z) -> (z, y, -x)

@@ -38,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from .placement import jitter_rotation, task_rotation
+from .placement import jitter_rotation, placement
 from .tool_body import ToolGeometry
 from .world import TABLE_TOP_Z, build_rig, check_finite, static_box
 
@@ -122,7 +122,7 @@ def pancake_score(points: np.ndarray, center_z: float, expected_z: float) -> flo
 
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
-    rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK)
+    rot = jitter_rotation(rng, 2.0 * jitter) @ placement(geom, TASK)
     act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
     pan_xy = np.array([0.0, 0.0]) + rng.uniform(-1, 1, 2) * 0.003 * jitter
     r_out = RING_RADII[-1] + SPHERE_R

@@ -69,6 +69,21 @@ def size_axis_rotation(geom: ToolGeometry, task: str, largest: bool) -> np.ndarr
     return rot.as_matrix()
 
 
+PLACEMENTS = ("frame", "longest_axis", "thinnest_axis", "bowl_by_opening")
+
+
+def placement(geom, task: str) -> np.ndarray:
+    """Rotation (3, 3) from the canonical frame of ``geom`` (a `ToolGeometry` or a `PTool`) to
+    ``task``'s world by the task's placement rule (`ptool.tasks.Task.placement`): the one
+    orientation both the task's world and an assessment's pose use."""
+    rule = get_task(task).placement
+    if rule == "longest_axis":
+        return size_axis_rotation(geom, task, largest=True)
+    if rule == "thinnest_axis":
+        return size_axis_rotation(geom, task, largest=False)
+    return task_rotation(geom, task, bowl_by_opening=rule == "bowl_by_opening")
+
+
 def jitter_rotation(rng: np.random.Generator, deg: float) -> np.ndarray:
     """A small random rotation, at most ``deg`` degrees about a random axis."""
     if deg <= 0:

@@ -41,7 +41,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from .placement import jitter_rotation, size_axis_rotation
+from .placement import jitter_rotation, placement
 from .tool_body import ToolGeometry
 from .world import DUMMY_MASS_KG, TABLE_TOP_Z, StallWatch, build_rig, check_finite, table
 
@@ -106,7 +106,7 @@ def dough_score(h: np.ndarray) -> float:
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
     heights = rng.uniform(H_MIN, H_MAX, (N_CELLS, N_CELLS))
-    rot = jitter_rotation(rng, 2.0 * jitter) @ size_axis_rotation(geom, TASK, largest=True)
+    rot = jitter_rotation(rng, 2.0 * jitter) @ placement(geom, TASK)
     pts = geom.vertices @ rot.T
     ac = geom.action_center @ rot.T
     half = N_CELLS * CELL_M / 2

@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from .placement import jitter_rotation, task_rotation
+from .placement import jitter_rotation, placement
 from .tool_body import ToolGeometry
 from .world import TABLE_TOP_Z, build_rig, check_finite, static_box
 
@@ -87,7 +87,7 @@ def drop_grains(c, rng, top_z) -> list:
 
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
-    rot = jitter_rotation(rng, 2.0 * jitter) @ task_rotation(geom, TASK, bowl_by_opening=True)
+    rot = jitter_rotation(rng, 2.0 * jitter) @ placement(geom, TASK)
     act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
     floor_z = TABLE_TOP_Z
     mid = 0.5 * (act.max(axis=0) + act.min(axis=0))
