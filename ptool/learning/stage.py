@@ -116,8 +116,9 @@ def toolweb_fit(gp: TaskFunction, ptools: pd.DataFrame, sim: pd.DataFrame, thres
     held = ptools.loc[ptools.index.intersection(sim.index)]
     truth = training_values(sim.loc[held.index])
     pred = gp.predict(held[list(VECTOR_NAMES)].to_numpy())
+    varied = np.ptp(pred) > 0 and np.ptp(truth) > 0       # else no correlation is defined: 0
     return {"rmse": float(np.sqrt(np.mean((pred - truth) ** 2))),
-            "spearman": float(np.nan_to_num(spearmanr(pred, truth).statistic)),
+            "spearman": float(np.nan_to_num(spearmanr(pred, truth).statistic)) if varied else 0.0,
             "rating_agreement": float(np.mean(ratings_from_thresholds(pred, thresholds)
                                               == ratings_from_thresholds(truth, thresholds)))}
 
