@@ -2,8 +2,8 @@
 
 Read from the code's own import statements (functions included), never by importing it; used
 to key simulation results to the code that made them and to check each pipeline stage's
-declared dependencies. A module loaded by name (``importlib.import_module``, as the task
-worlds are) is not seen: callers add such modules to the roots.
+declared dependencies. The one module loaded by name, a task's world (``importlib.import_module``
+in `ptool.sim.run`), is added from the task registry wherever ``ptool.sim.run`` is reached.
 """
 import ast
 import importlib.util
@@ -39,7 +39,10 @@ def imported_modules(source: str, package: str) -> set[str]:
 
 def module_sources(roots) -> dict[str, Path]:
     """{module name: source file} of ``roots`` and every ptool module they import, directly
-    or not, with the packages' ``__init__`` files (importing a module runs them)."""
+    or not, with the packages' ``__init__`` files (importing a module runs them) and, once
+    ``ptool.sim.run`` is reached, every task's world module."""
+    from ptool.tasks import REGISTRY
+
     seen, todo = {}, set(roots)
     while todo:
         name = todo.pop()
@@ -47,6 +50,8 @@ def module_sources(roots) -> dict[str, Path]:
         if name in seen or path is None:
             continue
         seen[name] = path
+        if name == "ptool.sim.run":
+            todo |= {task.world for task in REGISTRY.values()}
         parts = name.split(".")
         todo |= {".".join(parts[:k]) for k in range(1, len(parts))}
         package = name if path.name == "__init__.py" else ".".join(parts[:-1])

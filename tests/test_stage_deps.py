@@ -7,18 +7,13 @@ import pytest
 import yaml
 
 from ptool.sources import imported_modules, module_sources
-from ptool.tasks import REGISTRY
 
 ROOT = Path(__file__).resolve().parent.parent
 RUNNER = "ptool.pipeline.runner"     # every stage's command runs its notebook through it
 
 
 def closure(roots: set[str]) -> set[Path]:
-    """Files (relative to the repository) of every module ``roots`` run; running a
-    simulation imports every task's world module by name."""
-    roots = set(roots)
-    if "ptool.sim.run" in module_sources(roots):
-        roots |= {task.world for task in REGISTRY.values()}
+    """Files (relative to the repository) of every module ``roots`` run."""
     return {path.resolve().relative_to(ROOT) for path in module_sources(roots).values()}
 
 

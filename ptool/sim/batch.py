@@ -35,7 +35,7 @@ from ptool.geometry.superquadric import KINDS
 from ptool.io import atomic_write
 from ptool.sim.run import DEFAULT_TRIALS, simulate_run
 from ptool.sources import module_sources
-from ptool.tasks import REGISTRY, check_task
+from ptool.tasks import check_task
 
 KIND_COLUMNS = ("grasp_kind", "action_kind")
 
@@ -131,7 +131,7 @@ def simulation_sources() -> list[Path]:
     """The source files of this module, of the task worlds, and of every ptool module they
     import, directly or not (the physics, the p-tool geometry, the task registry, and the
     aggregation here)."""
-    return sorted(module_sources({__name__} | {t.world for t in REGISTRY.values()}).values())
+    return sorted(module_sources({__name__}).values())
 
 
 def code_fingerprint() -> str:
