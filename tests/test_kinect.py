@@ -4,7 +4,7 @@ import pytest
 
 from ptool.errors import PtoolError
 from ptool.io import Cloud
-from ptool.data.kinect import depth_sigma, intrinsics, lay_on_table, simulate_kinect_scan
+from ptool.data.kinect import depth_sigma, intrinsics, lay_on_table, simulate_kinect_scan, table_plane
 
 RADIUS_M = 0.05
 
@@ -79,3 +79,15 @@ def test_lay_on_table_puts_thin_axis_up():
 def test_needs_a_mesh():
     with pytest.raises(PtoolError, match="needs a mesh"):
         simulate_kinect_scan(Cloud(np.zeros((10, 3))))
+
+
+def test_table_plane_finds_the_plane_and_repeats_for_a_seed():
+    rng = np.random.default_rng(5)
+    table = np.c_[rng.uniform(-0.2, 0.2, (800, 2)), rng.normal(0.0, 0.001, 800)]
+    tool = rng.uniform([-0.05, -0.02, 0.01], [0.05, 0.02, 0.04], (300, 3))
+    pts = np.vstack([table, tool])
+    plane = table_plane(pts, 0.006, np.random.default_rng(0))
+    assert abs(abs(plane[2]) - 1.0) < 1e-3 and abs(plane[3]) < 1e-3
+    np.testing.assert_array_equal(plane, table_plane(pts, 0.006, np.random.default_rng(0)))
+    with pytest.raises(PtoolError, match="collinear"):
+        table_plane(np.c_[np.linspace(0, 1, 50), np.zeros((50, 2))], 0.006, np.random.default_rng(0))

@@ -26,14 +26,15 @@ with RANSAC (REFERENCE). `simulate_kinect_scan` reproduces that acquisition on a
   on each side, which is how a real Kinect loses chopsticks and blade edges.
 - **Fusion and table removal**: the views' points (world frame) are cropped to the table,
   fused, voxel-downsampled (``voxel_m``, default 2 mm, which also averages the noise of
-  overlapping views), the table plane is found by RANSAC (``segment_plane``) and everything
+  overlapping views), the table plane is found by RANSAC (`table_plane`: seeded, numpy; Open3D's
+  ``segment_plane`` gave different planes on two runs with the same seed) and everything
   within ``table_margin_m`` (6 mm, about twice the noise) of it or below it is dropped; small clusters left over (table
   fragments) are removed by DBSCAN, keeping clusters with at least 20 % of the largest's points, and isolated noise points by
   Open3D's statistical outlier removal (20 neighbours, 2 standard deviations).
   Normals are estimated (PCA, 20 neighbours) and oriented towards the camera(s) that saw
   each point (the fused, voxel-averaged direction of the raycast hits' camera-facing normals).
 
-Deterministic for a seed (numpy noise and Open3D's RANSAC / random seed).
+Deterministic for a seed (numpy noise and RANSAC).
 """
 import numpy as np
 
@@ -113,6 +114,26 @@ def _render(scene, eye, rot, K, width, height):
     return depth, normals, dirs
 
 
+def table_plane(points: np.ndarray, threshold_m: float, rng: np.random.Generator,
+                iterations: int = 500) -> np.ndarray:
+    """RANSAC plane (a, b, c, d), unit normal, of the most points (n, 3; m) within
+    ``threshold_m``: ``iterations`` seeded triples, the best refitted to its inliers by SVD."""
+    tri = points[rng.integers(0, len(points), (iterations, 3))]                # (k, 3, 3)
+    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    norm = np.linalg.norm(normals, axis=1)
+    ok = norm > 1e-12
+    if not ok.any():
+        raise PtoolError("the simulated scan's points are collinear; no table plane to remove")
+    normals = normals[ok] / norm[ok, None]
+    offsets = -np.einsum("ij,ij->i", normals, tri[ok, 0])
+    counts = [int(np.sum(np.abs(points @ n + d) <= threshold_m)) for n, d in zip(normals, offsets)]
+    best = int(np.argmax(counts))
+    inliers = points[np.abs(points @ normals[best] + offsets[best]) <= threshold_m]
+    centre = inliers.mean(axis=0)
+    normal = np.linalg.svd(inliers - centre, full_matrices=False)[2][2]
+    return np.r_[normal, -normal @ centre]
+
+
 def simulate_kinect_scan(mesh_or_cloud, seed: int = 0, n_views: int = 7, distance_m: float = 0.8,
                          arc_deg: float = 100.0, voxel_m: float = 0.002,
                          max_incidence_deg: float = 80.0, edge_jump_m: float = 0.01,
@@ -156,7 +177,6 @@ def simulate_kinect_scan(mesh_or_cloud, seed: int = 0, n_views: int = 7, distanc
         raise PtoolError(f"distance_m = {distance_m} is outside the Kinect v2 range "
                          f"{RANGE_M[0]}-{RANGE_M[1]} m")
     rng = np.random.default_rng(seed)
-    o3d.utility.random.seed(int(seed))
 
     rot, shift = lay_on_table(vertices)
     world = vertices @ rot.T + shift
@@ -212,9 +232,7 @@ def simulate_kinect_scan(mesh_or_cloud, seed: int = 0, n_views: int = 7, distanc
     pcd = pcd.voxel_down_sample(voxel_m)
     if len(pcd.points) < 10:
         raise PtoolError("the simulated scan saw almost nothing; check the mesh is in metres")
-    plane, _ = pcd.segment_plane(distance_threshold=table_margin_m, ransac_n=3,
-                                 num_iterations=500)
-    a, b, c, d = plane
+    a, b, c, d = table_plane(np.asarray(pcd.points), table_margin_m, rng)
     if c < 0:
         a, b, c, d = -a, -b, -c, -d
     fused = np.asarray(pcd.points)
