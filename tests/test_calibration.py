@@ -12,6 +12,7 @@ from ptool.learning.calibration import (
     metric1,
     random_baseline,
     ratings_from_thresholds,
+    threshold_candidates,
 )
 from ptool.errors import PtoolError
 
@@ -92,26 +93,52 @@ def test_calibration_matches_brute_force_with_noisy_labels():
     labels = np.clip(ratings_from_thresholds(best, (-0.5, 0.2, 0.9)) + rng.integers(-1, 2, 40), 1, 4)
     steps = 15
     cal = calibrate_thresholds([[b] for b in best], labels, steps=steps)
-    grid = np.linspace(best.min(), best.max(), steps)
+    grid = threshold_candidates(best, steps)
+    assert len(grid) == steps
     results = []
-    for i, j, k in itertools.combinations(range(steps), 3):
+    for i, j, k in itertools.combinations_with_replacement(range(len(grid)), 3):
         r = ratings_from_thresholds(best, (grid[i], grid[j], grid[k]))
         p = np.bincount(r, minlength=5)[1:] / len(r)
         ent = -np.sum(p[p > 0] * np.log(p[p > 0]))
-        results.append((-metric1(r, labels), ent, (i, j, k)))
+        results.append((-metric1(r, labels), -ent, (i, j, k)))
     top = min(results, key=lambda t: (round(t[0], 12), round(t[1], 12), t[2]))
     assert_allclose(cal.metric1, -top[0], rtol=1e-12)
-    assert_allclose(cal.entropy, top[1], rtol=1e-9)
+    assert_allclose(cal.entropy, -top[1], rtol=1e-9)
     assert_allclose(cal.thresholds, grid[list(top[2])])
 
 
-def test_calibration_tie_breaks_by_lowest_entropy():
-    # labels 1,1,4,4: perfect ratings need a split between the pairs; among perfect triples the
-    # one with no middle ratings (2 and 3 empty) has the lowest histogram entropy
+def test_threshold_candidates_are_midpoints_and_outer_values():
+    grid = threshold_candidates(np.array([0.0, 1.0, 1.0, 3.0]), steps=100)
+    assert_allclose(grid, [-3.0, 0.5, 2.0, 6.0])
+
+
+def test_calibration_one_partition_for_a_clean_split():
+    # labels 1,1,4,4: the one perfect partition puts every threshold between the pairs
     cal = calibrate_thresholds([[0.0], [0.1], [0.9], [1.0]], [1, 1, 4, 4], steps=10)
     assert cal.metric1 == 1.0
     assert cal.rating_counts == (2, 0, 0, 2)
-    assert cal.n_ties > 1
+    assert_allclose(cal.thresholds, (0.5, 0.5, 0.5))
+
+
+def test_calibration_can_answer_a_constant_and_rating_one():
+    # every tool rated 2: the best answer is the constant 2, which the old grid could not give
+    cal = calibrate_thresholds([[0.0], [0.4], [1.0]], [2, 2, 2], steps=10)
+    assert cal.metric1 == 1.0 and cal.rating_counts == (0, 3, 0, 0)
+    # the lowest tool, labelled 1, gets rating 1 (the old grid's first threshold was its value)
+    cal = calibrate_thresholds([[0.0], [0.5], [1.0], [2.0]], [1, 2, 3, 4], steps=10)
+    assert cal.metric1 == 1.0 and cal.rating_counts == (1, 1, 1, 1)
+
+
+def test_calibration_never_worse_than_the_best_constant():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        n = int(rng.integers(5, 60))
+        best = rng.normal(size=n)
+        labels = rng.integers(1, 5, n)
+        cal = calibrate_thresholds([[b] for b in best], labels, steps=100)
+        assert cal.metric1 >= max(constant_baseline(labels, r) for r in range(1, 5)) - 1e-12
+        assert_array_equal(np.bincount(ratings_from_thresholds(best, cal.thresholds), minlength=5)[1:],
+                           cal.rating_counts)
 
 
 def test_calibration_is_fast_for_100_tools():

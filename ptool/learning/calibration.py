@@ -1,17 +1,22 @@
 """Ratings from task scores: Metric 1, thresholds, their calibration, and the chance baselines.
 
 A task score (a simulation value, or a task function's prediction) becomes a rating 1-4 by three
-ordered thresholds a < b < c: below a gives 1, below b gives 2, below c gives 3, else 4.
+ordered thresholds a <= b <= c: below a gives 1, below b gives 2, below c gives 3, else 4.
 Metric 1 (REFERENCE.md) compares ratings s with ground-truth labels g on a scale of c levels:
 
     Metric 1 = mean over tools of ((c - 1)^2 - (s - g)^2) / (c - 1)^2.
 
 The authors calibrated the thresholds per task by brute force: 100 candidate values per threshold
 spread over the observed range of each training tool's best p-tool value, keeping the triple that
-maximises Metric 1 against the tools' labels, ties broken by the lowest entropy of the resulting
-rating histogram. :func:`calibrate_thresholds` does the same search exactly, but in closed form
-over the grid: the squared error of a triple is a sum of one term per threshold, so the whole
-100^3 search is one broadcast sum (milliseconds, whatever the number of tools).
+maximises Metric 1 against the tools' labels, ties broken by the lowest entropy of the rating
+histogram. :func:`calibrate_thresholds` departs from that grid (issue 14): its candidates are the
+midpoints between consecutive distinct best values, plus one value below all of them and one
+above, and thresholds may be equal (a rating band may be empty). So every rating stays reachable
+(the first threshold is no longer the lowest value, the last may lie above the highest), every
+constant rating can be expressed, and the optimum is never worse than the best constant. Ties go
+to the HIGHEST entropy (the most even use of the four ratings), not toward empty classes. The
+squared error of a triple is a sum of one term per threshold, so the whole search is one
+broadcast sum (milliseconds).
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ __all__ = [
     "metric1",
     "ratings_from_thresholds",
     "calibrate_thresholds",
+    "threshold_candidates",
     "Calibration",
     "random_baseline",
     "RandomBaseline",
@@ -113,7 +119,7 @@ class Calibration:
     Attributes
     ----------
     thresholds : (float, float, float)
-        a < b < c, from the search grid.
+        a <= b <= c, from the candidates (equal thresholds: an empty rating band).
     metric1 : float
         Metric 1 of the calibrated ratings against the labels.
     entropy : float
@@ -121,7 +127,7 @@ class Calibration:
     rating_counts : (int, int, int, int)
         Number of tools rated 1, 2, 3, 4.
     n_ties : int
-        Number of grid triples with the same best Metric 1.
+        Number of candidate triples with the same best Metric 1.
     best_values : ndarray of shape (n_tools,)
         Each tool's best (highest) value, in the order of the labels.
     """
@@ -162,8 +168,21 @@ def _best_values(values_by_tool, labels):
     return best, _ratings(lab, "labels")
 
 
+def threshold_candidates(best: np.ndarray, steps: int) -> np.ndarray:
+    """Candidate thresholds (sorted): midpoints between consecutive distinct values of ``best``
+    (at most ``steps - 2`` of them, evenly spaced in rank when there are more), one value below
+    every best value and one above (each a span away, so a band may hold no training tool)."""
+    u = np.unique(best)
+    mids = 0.5 * (u[:-1] + u[1:])
+    if len(mids) > steps - 2:
+        mids = mids[np.unique(np.round(np.linspace(0, len(mids) - 1, steps - 2)).astype(int))]
+    pad = max(float(u[-1] - u[0]), 1e-9)
+    return np.r_[u[0] - pad, mids, u[-1] + pad]
+
+
 def calibrate_thresholds(values_by_tool, labels, steps=100):
-    """Brute-force thresholds a < b < c maximising Metric 1 of each tool's best value vs its label.
+    """Exact search of thresholds a <= b <= c maximising Metric 1 of each tool's best value vs
+    its label.
 
     Parameters
     ----------
@@ -172,29 +191,29 @@ def calibrate_thresholds(values_by_tool, labels, steps=100):
     labels : mapping tool -> rating, or sequence of ratings in the same order
         Ground-truth ratings 1..4.
     steps : int
-        Candidate values per threshold: ``numpy.linspace(min, max, steps)`` of the best values.
+        At most this many candidate values per threshold (:func:`threshold_candidates`).
 
     Returns
     -------
     Calibration
         Best thresholds; among triples with equal Metric 1 the one whose rating histogram has the
-        lowest entropy, then the lexicographically smallest (a, b, c).
+        highest entropy, then the lexicographically smallest (a, b, c).
 
     Notes
     -----
-    With ``N[i, l]`` the number of tools of label l whose best value is below grid value i, a
+    With ``N[i, l]`` the number of tools of label l whose best value is below candidate i, a
     triple (i, j, k) rates ``N[i]`` tools 1, ``N[j] - N[i]`` tools 2, ``N[k] - N[j]`` tools 3 and
     the rest 4, so its total squared error is ``f1[i] + f2[j] + f3[k] + const`` (one term per
-    threshold). All triples are scored at once by broadcasting; the search is exact on the grid.
+    threshold). All triples are scored at once by broadcasting; the search is exact.
     """
     steps = int(steps)
     if steps < 3:
-        raise PtoolError(f"steps must be at least 3 (three distinct thresholds); got {steps}")
+        raise PtoolError(f"steps must be at least 3 (three thresholds); got {steps}")
     best, lab = _best_values(values_by_tool, labels)
-    lo, hi = float(best.min()), float(best.max())
-    grid = np.linspace(lo, hi, steps)
+    grid = threshold_candidates(best, steps)
+    n_grid = len(grid)
     # below[i, l]: tools of label l+1 with best value < grid[i]
-    below = np.zeros((steps, N_LEVELS), dtype=np.int64)
+    below = np.zeros((n_grid, N_LEVELS), dtype=np.int64)
     for l in range(N_LEVELS):
         below[:, l] = np.searchsorted(np.sort(best[lab == l + 1]), grid, side="left")
     total = np.bincount(lab - 1, minlength=N_LEVELS)
@@ -205,10 +224,8 @@ def calibrate_thresholds(values_by_tool, labels, steps=100):
     f3 = below @ (cost[2] - cost[3])
     const = int(total @ cost[3])
     sse = f1[:, None, None] + f2[None, :, None] + f3[None, None, :] + const
-    i, j, k = np.ogrid[:steps, :steps, :steps]
-    valid = (i < j) & (j < k)
-    big = np.iinfo(np.int64).max
-    sse = np.where(valid, sse, big)
+    i, j, k = np.ogrid[:n_grid, :n_grid, :n_grid]
+    sse = np.where((i <= j) & (j <= k), sse, np.iinfo(np.int64).max)
     best_sse = sse.min()
     ties = np.argwhere(sse == best_sse)  # lexicographic order
     nb = below.sum(axis=1)
@@ -220,8 +237,8 @@ def calibrate_thresholds(values_by_tool, labels, steps=100):
     p = counts / n
     with np.errstate(divide="ignore", invalid="ignore"):
         ent = -np.sum(np.where(p > 0, p * np.log(p), 0.0), axis=1)
-    # lowest entropy; equal entropies (up to rounding) resolved by the first triple in order
-    pick = int(np.flatnonzero(ent <= ent.min() + 1e-12)[0])
+    # highest entropy; equal entropies (up to rounding) resolved by the first triple in order
+    pick = int(np.flatnonzero(ent >= ent.max() - 1e-12)[0])
     a, b, c = (float(grid[t]) for t in ties[pick])
     m = (N_LEVELS - 1) ** 2
     return Calibration(
