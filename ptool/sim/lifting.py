@@ -12,9 +12,12 @@ PyBullet translation and departures:
 - The pancake is ONE floating-base multibody: the centre sphere is the base; 8 spokes, each an
   inner sphere at 2 cm and an outer sphere at 4 cm (17 spheres, 50 g in all), each hinged to the
   one inside it by a revolute joint about the tangent.  "Soft" joints become velocity motors
-  with target 0 and a 0.02 N m force limit (they yield under larger torques); a free hinge (no
+  with target 0 and a 0.5 mN m force limit (they yield under larger torques); a free hinge (no
   motor) or a position motor was unstable at 1/120 s, and every sphere gets the rotational
-  inertia 1e-6 kg m^2 for the same reason.  (The authors' exact sphere count is not given; 17
+  inertia 1e-6 kg m^2 for the same reason.  Departure (issue 13): the limit was 20 mN m, about
+  18 times the weight's torque on an inner hinge (1.1 mN m), so the pancake was rigid and a
+  fork held it as flat as a spatula; at 0.5 mN m the part beyond a narrow support droops
+  (the outer hinges, loaded by 0.3 mN m, still hold), as a real pancake does.  (The authors' exact sphere count is not given; 17
   keeps a run cheap.)
 - Departure (issue 13): spheres of 6 mm diameter (the authors' are 1 cm): a real pancake is a
   few mm thick, and no blade fitted thicker than 5 mm could get under 1 cm spheres, so the
@@ -53,7 +56,7 @@ SLIDE_SPEED = 0.1
 LIFT_M = 0.15
 LIFT_SPEED = 0.15
 HOLD_S = 0.3
-JOINT_FRICTION_NM = 0.02
+JOINT_FRICTION_NM = 0.0005  # a floppy pancake: droops beyond a narrow support
 WALL_FRICTION = 0.0  # a smooth back wall: a pancake pinched against it is not lifted by friction
 SCORE_RANGE = (0.0, 3.0)  # the authors' lifting score: at best 4 - 1 (f = 1, flat, at height)
 
