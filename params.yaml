@@ -99,7 +99,9 @@ learning:
   balanced_size: 5000
   tolerance: 0.05
   threshold_steps: 100
-  trials: 3
+  # 1 trial per augmented p-tool (the ToolWeb p-tools keep the simulate stage's 3): 10 000 distinct
+  # training p-tools per task in 10 000 runs, so that `make repro` fits in 2 hours on 2 cores.
+  trials: 1
   seed: 0
   gp:
     n_restarts: 0
