@@ -232,10 +232,10 @@ def simulate_kinect_scan(mesh_or_cloud, seed: int = 0, n_views: int = 7, distanc
     pcd = pcd.voxel_down_sample(voxel_m)
     if len(pcd.points) < 10:
         raise PtoolError("the simulated scan saw almost nothing; check the mesh is in metres")
-    a, b, c, d = table_plane(np.asarray(pcd.points), table_margin_m, rng)
+    fused = np.asarray(pcd.points)
+    a, b, c, d = table_plane(fused, table_margin_m, rng)
     if c < 0:
         a, b, c, d = -a, -b, -c, -d
-    fused = np.asarray(pcd.points)
     height_above = (fused @ np.array([a, b, c]) + d) / np.linalg.norm([a, b, c])
     above = height_above > table_margin_m
     tool, ref = fused[above], np.asarray(pcd.normals)[above]
