@@ -6,7 +6,7 @@ from scipy.spatial.transform import Rotation
 
 from ptool.errors import PtoolError
 from ptool.geometry.extraction import (REORIENTATIONS, TABLE_COLUMNS, cloud_to_ptool, extract_all,
-                              extract_ptools)
+                              extract_ptools, fit_key, segment_samples)
 from ptool.io import Cloud
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.geometry.superquadric import Superquadric, sample_superquadric
@@ -123,3 +123,26 @@ def test_extract_all_in_two_processes_matches_one_process(hammer):
     assert table.cloud.tolist() == ["hammer"] * len(result.table) + ["head"]
     pd.testing.assert_frame_equal(table[table.cloud == "hammer"].reset_index(drop=True),
                                   result.table)
+
+
+def test_a_cache_fits_each_segment_once_and_changes_nothing(hammer):
+    points, segments, result = hammer
+    cache = {}
+    first = extract_ptools(points, segments, mass_kg=0.5, name="hammer", cache=cache)
+    assert set(cache) == {fit_key(p, 0, 2.0) for p in segment_samples(points, segments).values()}
+    # Relabelled segments are the same points: both fits come from the cache.
+    cache = {key: (value[0], value[1][:1]) for key, value in cache.items()}
+    again = extract_ptools(points, segments + 1, mass_kg=0.5, name="hammer", cache=cache)
+    assert (again.table.reorientation == "z+").all() and len(again.table) == 2
+    pd.testing.assert_frame_equal(first.table, result.table)
+
+
+def test_max_error_keeps_the_rows_within_it_and_stops_fitting_when_none_can_be(hammer):
+    points, segments, result = hammer
+    handle, head = result.fits[3].error, result.fits[7].error
+    kept = extract_ptools(points, segments, mass_kg=0.5, name="hammer", max_error=max(handle, head))
+    pd.testing.assert_frame_equal(kept.table, result.table)
+    # The handle (segment 3, fitted first) over the limit: no p-tool can be made, the head is
+    # never fitted.
+    none = extract_ptools(points, segments, mass_kg=0.5, name="hammer", max_error=0.5 * handle)
+    assert none.table.empty and list(none.fits) == [3]

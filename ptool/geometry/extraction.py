@@ -127,8 +127,53 @@ def _points_and_segments(cloud, segments) -> tuple[np.ndarray, np.ndarray]:
     return points, segments
 
 
+def segment_samples(points: np.ndarray, segments: np.ndarray, seed: int = 0) -> dict:
+    """Segment id -> the (m, 3) points it is fitted on: at most `MAX_POINTS` of its points,
+    drawn (seeded) in order of segment id."""
+    rng = np.random.default_rng(seed)
+    samples = {}
+    for segment in np.unique(segments):
+        seg_points = points[segments == segment]
+        if len(seg_points) > MAX_POINTS:
+            seg_points = seg_points[rng.choice(len(seg_points), MAX_POINTS, replace=False)]
+        samples[segment.item()] = seg_points
+    return samples
+
+
+def fit_segment(points: np.ndarray, seed: int = 0,
+                tolerance: float = REORIENT_TOLERANCE) -> tuple[FitResult, list]:
+    """The fit of one segment's (m, 3) points and its accepted re-orientations
+    (see `extract_ptools`; none when the fit is unusable)."""
+    fit = fit_superquadric(points, seed=seed)
+    return fit, (_alternatives(fit, thickened(points), seed, tolerance) if fit.ok else [])
+
+
+def fit_key(points: np.ndarray, seed: int, tolerance: float) -> tuple:
+    """The key of `fit_segment`'s result in an `extract_ptools` cache: the points' exact bytes."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    return points.shape, points.tobytes(), seed, tolerance
+
+
+def _cached_fit(points: np.ndarray, seed: int, tolerance: float, cache: dict | None) -> tuple:
+    if cache is None:
+        return fit_segment(points, seed, tolerance)
+    key = fit_key(points, seed, tolerance)
+    if key not in cache:
+        cache[key] = fit_segment(points, seed, tolerance)
+    return cache[key]
+
+
+def _hopeless(fits: dict, remaining: int, max_error: float) -> bool:
+    """True when no p-tool can have both parts within ``max_error`` whatever the ``remaining``
+    segments' fits: one usable part fits worse, and fewer than two parts could fit better."""
+    usable = [f.error for f in fits.values() if f.ok]
+    good = sum(e <= max_error for e in usable)
+    return len(usable) > good and good + remaining < 2
+
+
 def extract_ptools(cloud, segments=None, mass_kg: float = 0.1, seed: int = 0, name: str = "",
-                   reorient_tolerance: float = REORIENT_TOLERANCE) -> Extraction:
+                   reorient_tolerance: float = REORIENT_TOLERANCE, max_error: float = np.inf,
+                   cache: dict | None = None) -> Extraction:
     """All p-tools of a segmented cloud.
 
     Parameters
@@ -141,6 +186,11 @@ def extract_ptools(cloud, segments=None, mass_kg: float = 0.1, seed: int = 0, na
     name : str, the cloud's name in the tables
     reorient_tolerance : float, keep an alternative orientation of the action part when its
         fit error is at most this times the part's fit error
+    max_error : float, only p-tools whose two parts both have a fit error at most this are
+        made; segments are fitted in id order and fitting stops as soon as none can be (the
+        table is then empty and ``fits`` holds the segments fitted so far)
+    cache : dict or None, `fit_segment` results by `fit_key`, read and filled: share one
+        between calls on clouds whose segments repeat (the same points give the same fit)
 
     Returns
     -------
@@ -152,23 +202,22 @@ def extract_ptools(cloud, segments=None, mass_kg: float = 0.1, seed: int = 0, na
     if not (np.isfinite(mass_kg) and MASS_BOUNDS_KG[0] <= mass_kg <= MASS_BOUNDS_KG[1]):
         raise PtoolError(f"{name or 'cloud'}: mass {mass_kg} kg is outside "
                          f"[{MASS_BOUNDS_KG[0]}, {MASS_BOUNDS_KG[1]}] kg, the range p-tools cover")
-    rng = np.random.default_rng(seed)
-    fits, samples, failures = {}, {}, []
-    for segment in np.unique(segments):
-        seg_points = points[segments == segment]
-        if len(seg_points) > MAX_POINTS:
-            seg_points = seg_points[rng.choice(len(seg_points), MAX_POINTS, replace=False)]
-        fit = fit_superquadric(seg_points, seed=seed)
-        fits[segment.item()] = fit
-        if fit.ok:
-            samples[segment.item()] = thickened(seg_points)
-        else:
-            failures.append((name, segment.item(), int((segments == segment).sum()), fit.reason))
-    alternatives = {s: _alternatives(fits[s], samples[s], seed, reorient_tolerance)
-                    for s in samples}
-    pairs = list(permutations(samples, 2)) or [(s, s) for s in samples]
+    samples = segment_samples(points, segments, seed)
+    fits, alternatives, failures = {}, {}, []
+    for done, (segment, seg_points) in enumerate(samples.items(), start=1):
+        fit, alternatives[segment] = _cached_fit(seg_points, seed, reorient_tolerance, cache)
+        fits[segment] = fit
+        if not fit.ok:
+            failures.append((name, segment, int((segments == segment).sum()), fit.reason))
+        if _hopeless(fits, len(samples) - done, max_error):
+            alternatives = {}
+            break
+    usable = [s for s in alternatives if fits[s].ok]
+    pairs = list(permutations(usable, 2)) or [(s, s) for s in usable]
     rows, ptools = [], []
     for grasp_id, action_id in pairs:
+        if max(fits[grasp_id].error, fits[action_id].error) > max_error:
+            continue
         choices = alternatives[action_id] if grasp_id != action_id else alternatives[action_id][:1]
         for label, action, action_error in choices:
             row, ptool = _ptool_row(fits[grasp_id], action, mass_kg)
