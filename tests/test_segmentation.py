@@ -65,6 +65,19 @@ def test_deterministic_for_a_seed(hammer):
         assert x.error == y.error
 
 
+def test_fitting_in_two_processes_gives_the_same_segmentations(hammer):
+    from concurrent.futures import ProcessPoolExecutor
+
+    points, normals, _ = hammer
+    here = segment_cloud(points, normals, seed=0)
+    with ProcessPoolExecutor(2) as pool:
+        there = segment_cloud(points, normals, seed=0, executor=pool)
+    assert len(here) == len(there)
+    for x, y in zip(here, there):
+        np.testing.assert_array_equal(x.labels, y.labels)
+        assert x.error == y.error and x.params == y.params
+
+
 def test_single_convex_part_stays_whole():
     import open3d as o3d
 

@@ -421,6 +421,21 @@ def _segment_distance(points: np.ndarray, seed: int) -> float:
     return float(0.5 * (to_surface.mean() + to_cloud.mean()))
 
 
+def segment_distances(points: np.ndarray, labelings, seed: int = 0, executor=None) -> dict:
+    """`score_segmentation`'s cache for ``labelings`` (each (n,) int): the fit distance (m) of
+    every distinct segment, by its indices' bytes, computed largest first in ``executor``
+    (a `concurrent.futures.Executor`; None: this process)."""
+    indices = {}
+    for labels in labelings:
+        for i in range(int(labels.max()) + 1):
+            idx = np.flatnonzero(labels == i)
+            indices.setdefault(idx.tobytes(), idx)
+    keys = sorted(indices, key=lambda k: -len(indices[k]))
+    mapper = map if executor is None else executor.map
+    return dict(zip(keys, mapper(_segment_distance, [points[indices[k]] for k in keys],
+                                 [seed] * len(keys))))
+
+
 def score_segmentation(points: np.ndarray, labels: np.ndarray, seed: int = 0,
                        cache: dict | None = None) -> tuple[float, np.ndarray]:
     """Point-weighted mean of the per-segment fit distances (m), and the per-segment values."""
@@ -446,7 +461,7 @@ def segment_cloud(points: np.ndarray, normals: np.ndarray | None = None, seed: i
                   concavity_tolerances_deg=CONCAVITY_TOLERANCES_DEG, max_planes: int = MAX_PLANES,
                   thresholds_m=THRESHOLDS_M, part_penalty_m: float = PART_PENALTY_M,
                   max_points: int = MAX_POINTS, min_segment_frac: float = MIN_SEGMENT_FRAC,
-                  max_segments: int = 8, fit: bool = True) -> list[Segmentation]:
+                  max_segments: int = 8, fit: bool = True, executor=None) -> list[Segmentation]:
     """Segment a tool cloud into parts; the segmentations that pass the fit filter, best first.
 
     Parameters
@@ -463,6 +478,8 @@ def segment_cloud(points: np.ndarray, normals: np.ndarray | None = None, seed: i
     min_segment_frac : segments smaller than this share of the points are merged away
     max_segments : segmentations with more parts are discarded before fitting
     fit : False skips fitting (every segmentation returned, error nan, ranked by part count)
+    executor : `concurrent.futures.Executor` or None, fits the segments in it (None: in this
+        process); the result does not depend on it
 
     Returns
     -------
@@ -499,7 +516,7 @@ def segment_cloud(points: np.ndarray, normals: np.ndarray | None = None, seed: i
     if not candidates:  # every sweep point over-segmented: fall back to one part
         candidates[b""] = (np.zeros(len(p), dtype=np.int64), {"fallback": "single part"})
 
-    cache: dict = {}
+    cache = segment_distances(p, [c[0] for c in candidates.values()], seed, executor) if fit else {}
     scored = []
     for labels, params in candidates.values():
         if fit:
