@@ -1,5 +1,6 @@
 """The ``ptool`` command line. Errors a user can cause print one line and exit non-zero."""
 import argparse
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -45,6 +46,8 @@ def _assess(args: argparse.Namespace) -> None:
         outs = {t: check_output(args.out if len(tasks) == 1 else args.out.with_name(
             f"{args.out.stem}_{t}{args.out.suffix}"), [args.cloud]) for t in tasks}
     check_mass(args.mass)
+    if args.workers < 1:
+        raise PtoolError(f"--workers {args.workers}: give at least 1 process")
     models = {t: load_task_model(t, args.models or default_models_dir()) for t in tasks}
     cloud = load_cloud(args.cloud)
     notes = []
@@ -52,7 +55,8 @@ def _assess(args: argparse.Namespace) -> None:
         cloud = sample_surface(cloud, MESH_SAMPLE_POINTS, seed=args.seed)
         notes.append(f"ptool: {args.cloud} is a mesh with few vertices; sampled "
                      f"{MESH_SAMPLE_POINTS} surface points (indices refer to them)")
-    result = assess(cloud, args.mass, args.task, seed=args.seed, models=models)
+    result = assess(cloud, args.mass, args.task, seed=args.seed, models=models,
+                    workers=args.workers)
     results = result if args.task == "all" else {args.task: result}
     print(*notes, sep="\n", file=sys.stderr, end="\n" if notes else "")
     if args.json:
@@ -118,6 +122,9 @@ def build_parser() -> argparse.ArgumentParser:
     ass.add_argument("--out", type=Path, help="write the cloud coloured by part (PLY)")
     ass.add_argument("--models", type=Path, help="folder of task models (default: models/)")
     ass.add_argument("--seed", type=int, default=0)
+    ass.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
+                     help="processes to fit parts in (default: 2, or 1 on one core; the result "
+                          "does not depend on it)")
     ass.set_defaults(run=_assess)
     ing = commands.add_parser("ingest", help="turn a web mesh into a segmented, metric cloud")
     ing.add_argument("model", type=Path, help="OBJ, STL, PLY or OFF mesh (m, cm or mm)")

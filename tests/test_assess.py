@@ -3,6 +3,7 @@ and bad input gives one clear error."""
 import json
 
 import numpy as np
+import pandas as pd
 import pytest
 from numpy.testing import assert_allclose
 
@@ -65,6 +66,15 @@ def test_same_seed_same_answer(model):
     first = assess(points, 0.5, TASK, segments=segments, models={TASK: model}).to_dict()
     again = assess(points, 0.5, TASK, segments=segments, models={TASK: model}).to_dict()
     assert first == again
+
+
+def test_two_processes_give_the_same_candidates():
+    points, _ = hammer()
+    one, two = (candidates(points, 0.5, workers=w) for w in (1, 2))
+    pd.testing.assert_frame_equal(one.table, two.table)
+    assert [p.to_vector().tolist() for p in one.ptools] == [p.to_vector().tolist() for p in two.ptools]
+    for a, b in zip(one.labelings, two.labelings, strict=True):
+        np.testing.assert_array_equal(a, b)
 
 
 @pytest.mark.parametrize("points, message", [

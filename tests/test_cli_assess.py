@@ -87,6 +87,14 @@ def test_bad_mass(mass, tmp_path, capsys, models):
                  "mass")
 
 
+def test_workers_below_one_is_refused_and_one_gives_what_two_give(tmp_path, capsys, models):
+    path = write(tmp_path / "stick.ply", stick())
+    args = [path, "--task", "all", "--mass", 0.3, "--models", models, "--json"]
+    expect_error(capsys, args + ["--workers", 0], "at least 1 process")
+    one, two = (json.loads(run(capsys, *args, "--workers", w)[1]) for w in (1, 2))
+    assert one == two
+
+
 def test_unknown_task(tmp_path, capsys, models):
     path = write(tmp_path / "stick.ply", stick())
     expect_error(capsys, [path, "--task", "juggling", "--mass", 0.3], "invalid choice")

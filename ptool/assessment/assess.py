@@ -14,10 +14,16 @@ side, both fitted freely; the ideal p-tool is kept in the model file for referen
 the same benefit (p-tools for clouds the segmenter cuts badly, or not at all) with no
 task-specific fitting. A seed p-tool is kept only when both its parts fit at least as well as
 the worst part of the segmentations' p-tools, so a cut through a head does not become a
-"handle".
+"handle" (a cut stops being fitted once one of its parts fits worse).
+
+Speed: segments that recur in several segmentations are fitted once (`extract_ptools`'s
+cache).
 """
 import warnings
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import nullcontext
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 import pandas as pd
@@ -25,7 +31,8 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from ptool.errors import PtoolError
-from ptool.geometry.extraction import cloud_to_ptool, extract_ptools
+from ptool.geometry.extraction import (REORIENT_TOLERANCE, cloud_to_ptool, extract_ptools,
+                                       fit_key, fit_segment, segment_samples)
 from ptool.geometry.ptool import MASS_BOUNDS_KG, VECTOR_NAMES, PTool
 from ptool.geometry.segmentation import segment_cloud
 from ptool.io import Cloud, validated
@@ -155,8 +162,9 @@ def seed_cuts(points: np.ndarray, n: int = SEED_CUTS) -> list[np.ndarray]:
 
 
 def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
-               name: str = "cloud") -> Candidates:
-    """All candidate p-tools of a cloud (see the module docstring)."""
+               name: str = "cloud", workers: int = 1) -> Candidates:
+    """All candidate p-tools of a cloud (see the module docstring), fitted in ``workers``
+    processes (1: this process; the result does not depend on it)."""
     points, notes = clean_points(cloud_or_points, name)
     normals = None
     if isinstance(cloud_or_points, Cloud):
@@ -175,35 +183,54 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
         if segments.shape != (len(points),):
             raise PtoolError(f"{name}: segments has shape {segments.shape}, expected ({len(points)},)")
         labelings.append(segments[keep])
-    else:
-        found = segment_cloud(sub, None if normals is None else normals[keep],
-                              seed=seed)[:MAX_SEGMENTATIONS]
-        labelings += [s.labels for s in found]
-        if np.isinf(found[0].threshold):
-            notes.append("no automatic segmentation passed the fit-error filter; using the "
-                         "best-fitting one")
-    segmented = len(labelings)
-    labelings += seed_cuts(sub)
-    few = np.sort(rng.permutation(len(sub))[:SEED_POINTS])
-    tables, ptools = [], []
-    for k, labels in enumerate(labelings):
-        on = few if k >= segmented else slice(None)
-        extraction = extract_ptools(sub[on], labels[on], mass_kg, seed=seed, name=name)
-        tables.append(extraction.table.assign(labeling=k))
-        ptools += extraction.ptools
-    table = pd.concat(tables, ignore_index=True)
-    worst = table[["grasp_error", "action_error"]].max(axis=1)
-    from_seed = table.labeling >= segmented
-    if (~from_seed).any():
-        keep = ~from_seed | (worst <= worst[~from_seed].max())
-        table, ptools = table[keep].reset_index(drop=True), [p for p, k in zip(ptools, keep) if k]
-    if table.empty:
+    with ProcessPoolExecutor(workers) if workers > 1 else nullcontext() as executor:
+        if segments is None:
+            found = segment_cloud(sub, None if normals is None else normals[keep], seed=seed,
+                                  executor=executor)[:MAX_SEGMENTATIONS]
+            labelings += [s.labels for s in found]
+            if np.isinf(found[0].threshold):
+                notes.append("no automatic segmentation passed the fit-error filter; using the "
+                             "best-fitting one")
+        segmented = len(labelings)
+        labelings += seed_cuts(sub)
+        few = np.sort(rng.permutation(len(sub))[:SEED_POINTS])
+        extractions = _extractions(sub, labelings, segmented, few, mass_kg, seed, name, executor)
+    tables = [e.table.assign(labeling=k) for k, e in enumerate(extractions) if len(e.table)]
+    if not tables:
         raise PtoolError(f"{name}: no segment of the cloud could be fitted; is it a tool scan?")
+    table = pd.concat(tables, ignore_index=True)
     nearest = cKDTree(sub).query(points)[1]
     full = [labels[nearest] for labels in labelings]
     if segments is not None:
         full[0] = segments                       # the user's own segments, point for point
-    return Candidates(table, tuple(ptools), full, points, tuple(notes))
+    return Candidates(table, tuple(p for e in extractions for p in e.ptools), full, points,
+                      tuple(notes))
+
+
+def _fits(point_sets: list, seed: int, executor) -> dict:
+    """`extract_ptools`'s cache for segments' (m, 3) points: each distinct set fitted once,
+    largest first, in ``executor`` (None: this process)."""
+    unique = {fit_key(p, seed, REORIENT_TOLERANCE): p for p in point_sets}
+    keys = sorted(unique, key=lambda k: -len(unique[k]))
+    mapper = map if executor is None else executor.map
+    return dict(zip(keys, mapper(fit_segment, [unique[k] for k in keys], [seed] * len(keys))))
+
+
+def _extractions(sub: np.ndarray, labelings: list, segmented: int, few: np.ndarray,
+                 mass_kg: float, seed: int, name: str, executor) -> list:
+    """`extract_ptools` of each labeling of ``sub`` (m, 3): the first ``segmented`` on every
+    point, a segment they share fitted once; the seed cuts on ``sub[few]``, keeping only the
+    p-tools whose parts fit as well as the segmentations' worst part."""
+    samples = [segment_samples(sub, labels, seed) for labels in labelings[:segmented]]
+    cache = _fits([p for s in samples for p in s.values()], seed, executor)
+    found = [extract_ptools(sub, labels, mass_kg, seed=seed, name=name, cache=cache)
+             for labels in labelings[:segmented]]
+    worst = max((e.table[["grasp_error", "action_error"]].to_numpy().max()
+                 for e in found if len(e.table)), default=np.inf)
+    cut = partial(extract_ptools, mass_kg=mass_kg, seed=seed, name=name, max_error=worst)
+    cuts = labelings[segmented:]
+    mapper = map if executor is None else executor.map
+    return found + list(mapper(cut, [sub[few]] * len(cuts), [labels[few] for labels in cuts]))
 
 
 def choose(cands: Candidates, model: TaskModel) -> Assessment:
@@ -233,7 +260,7 @@ def choose(cands: Candidates, model: TaskModel) -> Assessment:
 
 
 def assess(cloud_or_points, mass_kg: float, task: str, segments=None, seed: int = 0,
-           models=None):
+           models=None, workers: int = 1):
     """Rate a tool for ``task`` (or every task with ``task="all"``) and give its grasp pose.
 
     Parameters
@@ -243,6 +270,8 @@ def assess(cloud_or_points, mass_kg: float, task: str, segments=None, seed: int 
     task : one of `TASKS`, or "all"
     segments : (n,) int segment ids, optional (default: the cloud's own, else automatic)
     models : folder of the task models, or a dict task -> `TaskModel` (default ``models/``)
+    workers : int, processes the segments are fitted in (1: this process; the result does not
+        depend on it)
 
     Returns
     -------
@@ -256,6 +285,6 @@ def assess(cloud_or_points, mass_kg: float, task: str, segments=None, seed: int 
               for t in tasks}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        cands = candidates(cloud_or_points, mass_kg, segments, seed)
+        cands = candidates(cloud_or_points, mass_kg, segments, seed, workers=workers)
     result = {t: choose(cands, loaded[t]) for t in tasks}
     return result if task == "all" else result[task]
