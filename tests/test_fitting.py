@@ -134,7 +134,9 @@ def test_analytic_jacobian_matches_finite_differences(kind, theta):
     theta = np.array(theta)
     points = np.random.default_rng(1).normal(size=(50, 3)) * 0.05
     frame = Rotation.random(random_state=2).as_matrix()
-    _, jac = fitting._model(theta, points, frame, kind)
+    _, centre_jac, jacobian = fitting._model(theta, points, frame, kind)
+    jac = jacobian()
+    assert_allclose(jac[:, -6:-3], centre_jac, rtol=0, atol=0)
     step = 1e-7
     numeric = np.column_stack([
         (fitting._model(theta + step * e, points, frame, kind)[0]

@@ -36,11 +36,12 @@ fitting"), with these choices of ours:
   and infinite when any distance exceeds 0.1 m.
 """
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial import cKDTree
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from ptool.geometry.superquadric import KINDS, Superquadric, sample_superquadric, untaper
 
@@ -184,12 +185,13 @@ def _unpack(theta: np.ndarray, kind: str):
     return theta[0:3], np.array([theta[3], 1.0]), np.zeros(2), theta[4:7], theta[7:10]
 
 
-def _model(theta: np.ndarray, points: np.ndarray, frame: np.ndarray,
-           kind: str) -> tuple[np.ndarray, np.ndarray]:
-    """Raw residuals r (n,) and their Jacobian (n, p) at the parameter vector ``theta``.
+def _model(theta: np.ndarray, points: np.ndarray, frame: np.ndarray, kind: str):
+    """Raw residuals r (n,) at the parameter vector ``theta``, their gradient (n, 3) with
+    respect to the part's centre, and a function giving their whole Jacobian (n, p).
 
     The part's rotation is ``frame @ Rx Ry Rz(angles)``; local coordinates are
-    ``(points - centre) @ rotation``.
+    ``(points - centre) @ rotation``. The Jacobian is computed only when asked for: the
+    optimiser needs it at the steps it accepts, about half of those it tries.
     """
     (a1, a2, a3), (e1, e2), (kx, ky), centre, angles = _unpack(theta, kind)
     offset, d_offset = _rotations(angles)
@@ -215,11 +217,14 @@ def _model(theta: np.ndarray, points: np.ndarray, frame: np.ndarray,
         dr_dx = s_fe * g_f * a_s / u * 2.0 * x / a1 ** 2
         dr_dy = s_fe * g_f * b_s / v * 2.0 * y / a2 ** 2
         dr_dz = s_fe * h_f / w * 2.0 * z / a3 ** 2
-        half = 0.5 * residual
-        dr_da3_direct = -dr_dz * z / a3 + half / a3
-        dr_da = [-dr_dx * x / a1 + half / a1, -dr_dy * y / a2 + half / a2]
-        dr_de = [s_fe * (ln_f - g_f * ln_s * e2 / e1 - h_f * lnw / e1),
-                 s_fe * g_f * (ln_s - (a_s * lnu + b_s * lnv) / e2)]
+
+        def shape_columns():
+            """d r / d (a1, a2), the direct part of d r / d a3, d r / d (e1, e2)."""
+            half = 0.5 * residual
+            return ([-dr_dx * x / a1 + half / a1, -dr_dy * y / a2 + half / a2],
+                    -dr_dz * z / a3 + half / a3,
+                    [s_fe * (ln_f - g_f * ln_s * e2 / e1 - h_f * lnw / e1),
+                     s_fe * g_f * (ln_s - (a_s * lnu + b_s * lnv) / e2)])
     else:
         q = u + v
         power = np.exp(np.log(q) / (2.0 * e1))
@@ -227,26 +232,35 @@ def _model(theta: np.ndarray, points: np.ndarray, frame: np.ndarray,
         dr_dq = a3 * power / (2.0 * e1 * q)
         dr_dx, dr_dy = dr_dq * 2.0 * x / a1 ** 2, dr_dq * 2.0 * y / a2 ** 2
         dr_dz = -np.ones_like(z)
-        dr_da3_direct = power
-        dr_da = [-dr_dx * x / a1, -dr_dy * y / a2]
-        dr_de = [-a3 * power * np.log(q) / (2.0 * e1 ** 2)]
-    dr_da3 = dr_da3_direct + (dr_dx * x * kx / fx + dr_dy * y * ky / fy) * pz / a3 ** 2
-    dr_dk = [-dr_dx * x * pz / (fx * a3), -dr_dy * y * pz / (fy * a3)]
+
+        def shape_columns():
+            """d r / d (a1, a2), the direct part of d r / d a3, d r / d e1."""
+            return ([-dr_dx * x / a1, -dr_dy * y / a2], power,
+                    [-a3 * power * np.log(q) / (2.0 * e1 ** 2)])
     dr_dp = np.empty((len(points), 3))
     dr_dp[:, 0], dr_dp[:, 1] = dr_dx / fx, dr_dy / fy
     dr_dp[:, 2] = dr_dz - (dr_dx * x * kx / fx + dr_dy * y * ky / fy) / a3
-    columns = [*dr_da, dr_da3, *dr_de] + (dr_dk if kind == "superquadric" else [])
-    jac = np.empty((len(points), len(theta)))
-    jac[:, :len(columns)] = np.array(columns).T
-    jac[:, -6:-3] = -dr_dp @ rotation.T
-    for j, d in enumerate(d_offset):
-        jac[:, len(theta) - 3 + j] = np.einsum("ij,ij->i", dr_dp, start_local @ d)
-    return residual, jac
+    centre_jac = -dr_dp @ rotation.T
+
+    def jacobian() -> np.ndarray:
+        dr_da, dr_da3_direct, dr_de = shape_columns()
+        dr_da3 = dr_da3_direct + (dr_dx * x * kx / fx + dr_dy * y * ky / fy) * pz / a3 ** 2
+        dr_dk = [-dr_dx * x * pz / (fx * a3), -dr_dy * y * pz / (fy * a3)]
+        columns = [*dr_da, dr_da3, *dr_de] + (dr_dk if kind == "superquadric" else [])
+        jac = np.empty((len(points), len(theta)))
+        jac[:, :len(columns)] = np.array(columns).T
+        jac[:, -6:-3] = centre_jac
+        for j, d in enumerate(d_offset):
+            jac[:, len(theta) - 3 + j] = np.einsum("ij,ij->i", dr_dp, start_local @ d)
+        return jac
+
+    return residual, centre_jac, jacobian
 
 
 def _distances(theta: np.ndarray, points: np.ndarray, frame: np.ndarray, kind: str,
-               radial_scale: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """Signed first-order distances r / |grad_x r| (n,), metres, and their approximate Jacobian.
+               radial_scale: float = 0.0):
+    """Signed first-order distances r / |grad_x r| (n,), metres, and a function giving their
+    approximate Jacobian.
 
     The gradient norm is floored at `GRADIENT_FLOOR_REL` times its mean so that points near
     a superquadric's centre cannot dominate; the Jacobian treats the gradient norm as constant
@@ -255,14 +269,19 @@ def _distances(theta: np.ndarray, points: np.ndarray, frame: np.ndarray, kind: s
     ``radial_scale`` follow as n more rows (2n in all): they track the distance along the ray
     from the centre, which first-order distances underrate across thin parts.
     """
-    residual, jac = _model(theta, points, frame, kind)
-    gradient = np.linalg.norm(jac[:, -6:-3], axis=1)
+    residual, centre_jac, jacobian = _model(theta, points, frame, kind)
+    gradient = np.linalg.norm(centre_jac, axis=1)
     gradient = np.maximum(gradient, GRADIENT_FLOOR_REL * gradient.mean() + _TINY)
-    distance, distance_jac = residual / gradient, jac / gradient[:, None]
+    distance = residual / gradient
     if radial_scale > 0:
         distance = np.concatenate([distance, radial_scale * residual])
-        distance_jac = np.vstack([distance_jac, radial_scale * jac])
-    return distance, distance_jac
+
+    def distance_jacobian() -> np.ndarray:
+        jac = jacobian()
+        distance_jac = jac / gradient[:, None]
+        return np.vstack([distance_jac, radial_scale * jac]) if radial_scale > 0 else distance_jac
+
+    return distance, distance_jacobian
 
 
 def surface_distance(sq: Superquadric, points: np.ndarray) -> np.ndarray:
@@ -316,14 +335,14 @@ def _solve(points: np.ndarray, start: Superquadric, max_nfev: int,
     radial_scale = RADIAL_WEIGHT / np.sqrt(start.scale.mean()) if start.kind == "superquadric" else 0.0
 
     def fun(theta):
-        distance, jac = _distances(theta, points, start.rotation, start.kind, radial_scale)
-        cache["theta"], cache["jac"] = theta.copy(), jac
+        distance, jacobian = _distances(theta, points, start.rotation, start.kind, radial_scale)
+        cache["theta"], cache["jacobian"] = theta.copy(), jacobian
         return distance
 
     def jac(theta):
         if not np.array_equal(theta, cache.get("theta")):
             fun(theta)
-        return cache["jac"]
+        return cache["jacobian"]()
 
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         result = least_squares(fun, theta0, jac=jac, bounds=(lower, upper), method="trf",
@@ -397,6 +416,12 @@ def initial_guesses(points: np.ndarray, kind: str) -> list[Superquadric]:
     return starts
 
 
+@lru_cache(maxsize=1)
+def _blas() -> ThreadpoolController:
+    """The loaded BLAS libraries, found once (finding them costs about as much as a small fit)."""
+    return ThreadpoolController()
+
+
 def fit_superquadric(points: np.ndarray, kinds: tuple[str, ...] = KINDS, seed: int = 0,
                      max_points: int = MAX_POINTS) -> FitResult:
     """Fit the best part of the given ``kinds`` to a segment's ``points``.
@@ -429,7 +454,7 @@ def fit_superquadric(points: np.ndarray, kinds: tuple[str, ...] = KINDS, seed: i
     coarse = points[rng.permutation(len(points))[:COARSE_POINTS]]
     fits = []
     # Multithreaded BLAS on these small matrices only contends for cores: one thread is faster.
-    with threadpool_limits(1, user_api="blas"), np.errstate(all="ignore"):
+    with _blas().limit(limits=1, user_api="blas"), np.errstate(all="ignore"):
         for kind in kinds:
             starts = initial_guesses(points, kind)
             if len(starts) > MAX_DIRECT_STARTS:
