@@ -43,7 +43,6 @@ error plus ``part_penalty_m`` per extra part (a mild preference for fewer, simpl
 without which the most fragmented segmentation always fits best).
 """
 from dataclasses import dataclass, field
-from itertools import product
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -479,7 +478,8 @@ def segment_cloud(points: np.ndarray, normals: np.ndarray | None = None, seed: i
     max_segments : segmentations with more parts are discarded before fitting
     fit : False skips fitting (every segmentation returned, error nan, ranked by part count)
     executor : `concurrent.futures.Executor` or None, fits the segments in it (None: in this
-        process); the result does not depend on it
+        process; the supervoxels stay here: OpenMP's k-means can hang in a forked process);
+        the result does not depend on it
 
     Returns
     -------
@@ -504,7 +504,6 @@ def segment_cloud(points: np.ndarray, normals: np.ndarray | None = None, seed: i
     keep = voxel_downsample(points, max_points)
     p, n = points[keep], normals[keep]
     back = cKDTree(p).query(points)[1]
-    diag = float(np.linalg.norm(p.max(0) - p.min(0)))
 
     candidates: dict[bytes, tuple[np.ndarray, dict]] = {}
     for res in seed_resolutions:
