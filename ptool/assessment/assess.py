@@ -16,8 +16,11 @@ task-specific fitting. A seed p-tool is kept only when both its parts fit at lea
 the worst part of the segmentations' p-tools, so a cut through a head does not become a
 "handle" (a cut stops being fitted once one of its parts fits worse).
 
-Speed: segments that recur in several segmentations are fitted once (`extract_ptools`'s
-cache).
+Speed (the candidates are the same whatever the number of processes): the fits run in a
+pool of ``workers`` processes, first the part of each seed cut that is always fitted (while
+this process builds the supervoxels), then the sweep's segments, the segmentations' segments
+(one shared by several segmentations fitted once), and the rest of the seed cuts, a cut
+given up once one of its parts fits too badly to be kept.
 """
 import warnings
 from concurrent.futures import ProcessPoolExecutor
@@ -183,7 +186,10 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
         if segments.shape != (len(points),):
             raise PtoolError(f"{name}: segments has shape {segments.shape}, expected ({len(points)},)")
         labelings.append(segments[keep])
+    cuts = seed_cuts(sub)
+    few = np.sort(rng.permutation(len(sub))[:SEED_POINTS])
     with ProcessPoolExecutor(workers) if workers > 1 else nullcontext() as executor:
+        early = _first_parts(sub[few], [labels[few] for labels in cuts], seed, executor)
         if segments is None:
             found = segment_cloud(sub, None if normals is None else normals[keep], seed=seed,
                                   executor=executor)[:MAX_SEGMENTATIONS]
@@ -192,9 +198,9 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
                 notes.append("no automatic segmentation passed the fit-error filter; using the "
                              "best-fitting one")
         segmented = len(labelings)
-        labelings += seed_cuts(sub)
-        few = np.sort(rng.permutation(len(sub))[:SEED_POINTS])
-        extractions = _extractions(sub, labelings, segmented, few, mass_kg, seed, name, executor)
+        labelings += cuts
+        extractions = _extractions(sub, labelings, segmented, few, mass_kg, seed, name, executor,
+                                   early)
     tables = [e.table.assign(labeling=k) for k, e in enumerate(extractions) if len(e.table)]
     if not tables:
         raise PtoolError(f"{name}: no segment of the cloud could be fitted; is it a tool scan?")
@@ -216,18 +222,31 @@ def _fits(point_sets: list, seed: int, executor) -> dict:
     return dict(zip(keys, mapper(fit_segment, [unique[k] for k in keys], [seed] * len(keys))))
 
 
+def _first_parts(points: np.ndarray, cuts: list, seed: int, executor) -> dict:
+    """Futures of `fit_segment` by `fit_key` for the part of each seed cut (n,) of ``points``
+    (n, 3) that `extract_ptools` fits first (every cut fits it), submitted at once so that the
+    pool fits them while this process segments the cloud; none without a pool."""
+    if executor is None:
+        return {}
+    firsts = [next(iter(segment_samples(points, labels, seed).values())) for labels in cuts]
+    return {fit_key(p, seed, REORIENT_TOLERANCE): executor.submit(fit_segment, p, seed)
+            for p in firsts}
+
+
 def _extractions(sub: np.ndarray, labelings: list, segmented: int, few: np.ndarray,
-                 mass_kg: float, seed: int, name: str, executor) -> list:
+                 mass_kg: float, seed: int, name: str, executor, early: dict) -> list:
     """`extract_ptools` of each labeling of ``sub`` (m, 3): the first ``segmented`` on every
     point, a segment they share fitted once; the seed cuts on ``sub[few]``, keeping only the
-    p-tools whose parts fit as well as the segmentations' worst part."""
+    p-tools whose parts fit as well as the segmentations' worst part, their first parts
+    taken from ``early`` (see `_first_parts`)."""
     samples = [segment_samples(sub, labels, seed) for labels in labelings[:segmented]]
     cache = _fits([p for s in samples for p in s.values()], seed, executor)
     found = [extract_ptools(sub, labels, mass_kg, seed=seed, name=name, cache=cache)
              for labels in labelings[:segmented]]
     worst = max((e.table[["grasp_error", "action_error"]].to_numpy().max()
                  for e in found if len(e.table)), default=np.inf)
-    cut = partial(extract_ptools, mass_kg=mass_kg, seed=seed, name=name, max_error=worst)
+    cut = partial(extract_ptools, mass_kg=mass_kg, seed=seed, name=name, max_error=worst,
+                  cache={key: future.result() for key, future in early.items()})
     cuts = labelings[segmented:]
     mapper = map if executor is None else executor.map
     return found + list(mapper(cut, [sub[few]] * len(cuts), [labels[few] for labels in cuts]))
