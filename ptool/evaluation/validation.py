@@ -12,8 +12,11 @@ Besides Metric 1 of every method, a signal budget says where a loss happens, eac
 labels: (a) ``physics``: the tool's best simulated value over its own ToolWeb p-tools, through
 the training folds' thresholds (what the worlds know); (b) ``gp_toolweb``: the task function's
 best over the same p-tools (what the learning keeps); (c) ``ours``: its best over the automatic
-candidates (the whole chain). No simulation is run here: every value comes from the simulate
-and learning stages' runs.
+candidates (the whole chain). ``chain_thresholds`` rates the same chosen value by thresholds
+calibrated on the chain's own output (the training tools' chosen values, from their automatic
+candidates through the fold's task function, against their labels): a candidate fix, since the
+thresholds of ``ours`` come from simulated values, which the chain never outputs. No
+simulation is run here: every value comes from the simulate and learning stages' runs.
 """
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -35,7 +38,7 @@ from ptool.learning.gp import TaskFunction
 from ptool.learning.model_files import TaskModel
 from ptool.learning.stage import KINDS, ptool_keys, training_values
 
-METHODS = ("ours", "scw", "constant", "physics", "gp_toolweb")
+METHODS = ("ours", "scw", "constant", "physics", "gp_toolweb", "chain_thresholds")
 VALUES = {"physics": "physics_value", "gp_toolweb": "gp_toolweb_value", "ours": "value"}
 
 
@@ -187,6 +190,10 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
                         settings["scw_nu"])
     except PtoolError:  # no training tool rated 4: ScW has nothing to learn from in this fold
         scw = None
+    train_values = {t: np.array([choose(held_out[t], model).value])
+                    for t in sorted(train) if t in held_out}
+    chain = calibrate_thresholds(train_values, {t: int(labels[t]) for t in train_values},
+                                 steps=settings["threshold_steps"]).thresholds
     rows = []
     for tool in test:
         row = {"task": task, "fold": fold, "tool": tool, "category": category(tool),
@@ -197,7 +204,8 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
             row["gp_toolweb_value"] = float(gp.predict(own[list(VECTOR_NAMES)].to_numpy()).max())
         if tool in held_out:
             chosen = choose(held_out[tool], model)
-            row |= {"value": chosen.value, "std": chosen.std, "ours": chosen.rating}
+            row |= {"value": chosen.value, "std": chosen.std, "ours": chosen.rating,
+                    "chain_thresholds": int(ratings_from_thresholds([chosen.value], chain)[0])}
         if scw is not None and tool in scw_test:
             score = scw[0].score(scw_test[tool])
             row["scw"] = int(ratings_from_thresholds([score], scw[1])[0])
