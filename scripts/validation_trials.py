@@ -1,0 +1,132 @@
+"""Trials of the rating chain on the validate stage's folds (ToolWeb only, never a test set).
+
+The validate stage's grouped folds, thresholds and fold task functions (`ptool.evaluation.
+validation`), with two kinds of variation, each reported as Metric 1 per task and pooled (the
+mean over folds of each fold's pooled figure, as the stage reports it):
+
+* the task function's length-scale floor (``--floors``, in standard deviations of each input;
+  ``0.01`` is the committed bound);
+* the choice among a tool's candidates: the highest mean minus k standard deviations
+  (``lcb<k>``; ``lcb0`` is the committed rule) rated by the training folds' thresholds, or by
+  thresholds calibrated on the chain's own output (``chain<k>``: the training tools' chosen
+  values against their labels).
+
+The held-out tools' candidates (the expensive part: every ToolWeb cloud assessed as a test scan,
+about 10 minutes on 2 cores) are kept in ``--cache`` and reused.
+
+    python -m scripts.validation_trials --cache /tmp/trials --floors 0.01 0.5 2 --out trials.csv
+"""
+import argparse
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ptool.data.labels import load_labels
+from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, grouped_folds,
+                                         held_out_inputs, learning_runs, training_runs)
+from ptool.evaluation.rating import constant_ratings
+from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
+from ptool.pipeline.params import load_params
+
+ROOT = Path(__file__).resolve().parents[1]
+KS = (0.0, 0.5, 1.0, 2.0, 3.0, 5.0)
+
+
+def cached_candidates(cache: Path, labels: pd.DataFrame, p) -> dict:
+    """Each ToolWeb tool's candidates as a test scan's, from ``cache`` when already there."""
+    path = cache / "held_out.pkl"
+    if path.is_file():
+        return pickle.loads(path.read_bytes())
+    masses = labels.groupby("tool").mass_kg.first()
+    clouds = {t: (ROOT / p.raw_dir / "toolweb" / f"{t}.ply", masses[t]) for t in masses.index}
+    cands, _, errors = held_out_inputs(clouds, p.seed, p.workers)
+    print(f"{len(cands)} tools assessed; could not be: {errors}", flush=True)
+    cache.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(pickle.dumps(cands))
+    return cands
+
+
+def predictions(gp, cands) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and std (m,) of the task function at a tool's candidates."""
+    return gp.predict(cands.table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64), return_std=True)
+
+
+def fold_ratings(task, data, fold_of, fold, cands, p, gp_params, steps) -> pd.DataFrame:
+    """Every variant's rating of the held-out tools of one fold (one row per tool)."""
+    labels = data.labels.set_index("tool")["rating"]
+    train = {t for t in labels.index if fold_of.get(t, -1) != fold}
+    by_tool = best_values(data.ptools)
+    thresholds = calibrate_thresholds({t: by_tool[t] for t in train if t in by_tool},
+                                      {t: int(labels[t]) for t in train if t in by_tool},
+                                      steps=steps).thresholds
+    constant = constant_ratings(data.labels[data.labels.tool.isin(train)].assign(task=task))[task]
+    gp, _ = fit_fold_gp(data, train, p.max_train, p.seed, gp_params)
+    pred = {t: predictions(gp, cands[t]) for t in labels.index if t in cands}
+    chosen = {k: {t: float((m - k * s).max()) for t, (m, s) in pred.items()} for k in KS}
+    rows = []
+    for k in KS:
+        train_values = {t: np.array([v]) for t, v in chosen[k].items() if t in train}
+        chain = calibrate_thresholds(train_values, {t: int(labels[t]) for t in train_values},
+                                     steps=steps).thresholds
+        for tool in sorted(set(labels.index) - train):
+            row = {"task": task, "fold": fold, "tool": tool, "k": k, "truth": int(labels[tool]),
+                   "constant": constant, "lcb": 1, "chain": 1}
+            if tool in chosen[k]:
+                v = [chosen[k][tool]]
+                row |= {"lcb": int(ratings_from_thresholds(v, thresholds)[0]),
+                        "chain": int(ratings_from_thresholds(v, chain)[0])}
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def summary(rows: pd.DataFrame) -> pd.DataFrame:
+    """Metric 1 per (floor, rule) and task, and pooled (mean over folds)."""
+    long = rows.melt(id_vars=["floor", "task", "fold", "tool", "k", "truth"],
+                     value_vars=["lcb", "chain", "constant"], var_name="rule", value_name="rating")
+    long["variant"] = np.where(long.rule == "constant", "constant",
+                               long.rule + long.k.map("{:g}".format))
+    long = long[(long.rule != "constant") | (long.k == 0)]
+    score = lambda g: metric1(g.rating, g.truth)                       # noqa: E731
+    keys = ["floor", "variant"]
+    per_task = long.groupby(keys + ["task"]).apply(score).unstack("task")
+    per_task["pooled"] = long.groupby(keys + ["fold"]).apply(score).groupby(keys).mean()
+    return per_task.round(3)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--cache", type=Path, required=True)
+    parser.add_argument("--floors", type=float, nargs="+", default=[0.01])
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args()
+    p = load_params("validate", ROOT / "params.yaml")
+    learning = load_params("learning", ROOT / "params.yaml")
+    labels = load_labels(ROOT / p.raw_dir)
+    labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
+    cands = cached_candidates(args.cache, labels, p)
+    ptools = pd.read_parquet(ROOT / p.ptools)
+    augmented = pd.read_parquet(ROOT / p.augmented)
+    fold_of = grouped_folds(labels.tool.unique(), p.folds, p.seed)
+    rows = []
+    for task in p.tasks:
+        sim = pd.read_parquet(ROOT / p.sim_dir / f"{task}.parquet")
+        own = ptools.loc[ptools.index.intersection(sim.index)].assign(value=sim["value"])
+        runs = training_runs(augmented, learning_runs(ROOT / p.learning_dir / task, augmented),
+                             ptools)
+        data = FoldData(own, runs, labels[labels.task == task][["tool", "rating"]])
+        for floor in args.floors:
+            gp_params = dict(learning.gp) | {"length_scale_bounds": (floor, 1e5)}
+            for fold in range(p.folds):
+                rows.append(fold_ratings(task, data, fold_of, fold, cands, p, gp_params,
+                                         learning.threshold_steps).assign(floor=floor))
+                print(task, floor, fold, flush=True)
+    table = summary(pd.concat(rows, ignore_index=True))
+    table.to_csv(args.out)
+    print(table.to_string())
+
+
+if __name__ == "__main__":
+    main()
