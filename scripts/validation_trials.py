@@ -6,10 +6,10 @@ mean over folds of each fold's pooled figure, as the stage reports it):
 
 * the task function's length-scale floor (``--floors``, in standard deviations of each input;
   ``0.01`` is the committed bound);
-* the choice among a tool's candidates: the highest mean minus k standard deviations
-  (``lcb<k>``; ``lcb0`` is the committed rule) rated by the training folds' thresholds, or by
-  thresholds calibrated on the chain's own output (``chain<k>``: the training tools' chosen
-  values against their labels).
+* the value a tool gets: the highest mean minus k standard deviations over its candidates
+  (``lcb<k>``; ``lcb0`` is the committed rule), rated by the training folds' thresholds, or by
+  thresholds calibrated on the chain's own output (``chain<k>``: the training tools' values so
+  obtained against their labels).
 
 The held-out tools' candidates (the expensive part: every ToolWeb cloud assessed as a test scan,
 about 10 minutes on 2 cores) are kept in ``--cache`` and reused.
