@@ -5,9 +5,10 @@ scan.ply --task all`` meets a new tool: its points and normals (not its segmenta
 labelled mass, the committed task models (models/) loaded for each scan, parts fitted in
 ``--workers`` processes (default 2, as the command line). The task functions' factors are
 cached after the first load (see `ptool.learning.gp`); the first, cold load is timed
-separately, and so is importing the modules an assessment runs (done before the timings). Writes reports/bench/assess.json: per scan the wall and CPU seconds (this process
-and its workers) and the load average when it started, and the median and maximum over all
-scans (the machine may be shared: compare CPU seconds, and wall seconds at a similar load).
+separately, and so is importing the modules an assessment runs (done before the timings).
+Writes reports/bench/assess.json: per scan the wall and CPU seconds (this process and its
+workers) and the load average when it started, and the median and maximum over all scans (the
+machine may be shared: compare CPU seconds, and wall seconds at a similar load).
 
 ``--profile`` instead runs each scan in this one process and writes
 reports/bench/assess_profile.json: the CPU seconds of each phase (the segmentation sweep, the
@@ -45,7 +46,8 @@ GOAL_S = 5.0
 
 def cpu_seconds() -> float:
     """User + system CPU seconds of this process and of its children that have ended."""
-    own, children = (resource.getrusage(w) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
+    own, children = (resource.getrusage(who)
+                     for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
@@ -61,9 +63,8 @@ def timed_assessment(tool: str, mass_kg: float, models: dict, workers: int) -> d
     cloud = load_cloud(ROOT / "data" / "raw" / "toolartec" / f"{tool}.ply")
     load = os.getloadavg()[0]
     start, cpu = time.perf_counter(), cpu_seconds()
-    processes = {"workers": workers} if workers > 1 else {}  # --profile runs on older code too
     result = assess_module.assess(Cloud(cloud.points, cloud.normals), mass_kg, "all",
-                                  models=models, **processes)
+                                  models=models, workers=workers)
     return {"tool": tool, "points": len(cloud), "wall_s": round(time.perf_counter() - start, 2),
             "cpu_s": round(cpu_seconds() - cpu, 2), "load_average_1min": round(load, 2),
             "candidates": next(iter(result.values())).candidates}
@@ -119,8 +120,7 @@ def profiled(phases: dict):
         return timed
 
     for name in (*PHASES, "extract_ptools"):
-        if hasattr(assess_module, name):
-            setattr(assess_module, name, wrap(name, getattr(assess_module, name)))
+        setattr(assess_module, name, wrap(name, getattr(assess_module, name)))
 
 
 def profile(tools: list[str]) -> dict:
