@@ -171,6 +171,45 @@ stages:
       - reports/html/05_augment.html:
           cache: false
 
+  candidates:
+    cmd: ptool notebook 09_candidates
+    deps:
+      - notebooks/09_candidates.ipynb
+      - data/raw
+      - data/labels      # the extra ToolWeb labels (load_labels reads them)
+      - ptool/__init__.py
+      - ptool/assessment
+      - ptool/data/__init__.py
+      - ptool/data/labels.py
+      - ptool/errors.py
+      - ptool/evaluation/__init__.py
+      - ptool/evaluation/rating.py
+      - ptool/evaluation/scans.py
+      - ptool/geometry
+      - ptool/io.py
+      - ptool/learning/__init__.py
+      - ptool/learning/calibration.py
+      - ptool/learning/gp.py
+      - ptool/learning/model_files.py
+      - ptool/paths.py
+      - ptool/pipeline/__init__.py
+      - ptool/pipeline/params.py
+      - ptool/pipeline/runner.py
+      - ptool/progress.py
+      - ptool/sim/__init__.py
+      - ptool/sim/placement.py
+      - ptool/sim/tool_body.py
+      - ptool/sim/world.py
+      - ptool/tasks.py
+    params:
+      - candidates
+    outs:
+      - data/candidates
+      - reports/notebooks/09_candidates.ipynb:
+          cache: false
+      - reports/html/09_candidates.html:
+          cache: false
+
   learning:
     foreach: ${tasks}
     do:
@@ -182,6 +221,7 @@ stages:
         - data/ptools/toolweb.parquet
         - data/sim/${item}.parquet
         - data/augment/toolweb_augmented.parquet
+        - data/candidates/toolweb.parquet   # the chain's thresholds
         - ptool/__init__.py
         - ptool/data/__init__.py
         - ptool/data/labels.py
@@ -242,6 +282,7 @@ stages:
       - data/learning/rolling_dough
       - data/learning/cutting_lasagna
       - data/learning/scooping_grains
+      - data/candidates
       - ptool/__init__.py
       - ptool/assessment
       - ptool/data/__init__.py
@@ -249,6 +290,7 @@ stages:
       - ptool/errors.py
       - ptool/evaluation/__init__.py
       - ptool/evaluation/rating.py
+      - ptool/evaluation/scans.py
       - ptool/evaluation/validation.py
       - ptool/geometry
       - ptool/io.py

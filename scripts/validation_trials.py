@@ -11,21 +11,21 @@ mean over folds of each fold's pooled figure, as the stage reports it):
   thresholds calibrated on the chain's own output (``chain<k>``: the training tools' values so
   obtained against their labels).
 
-The held-out tools' candidates (the expensive part: every ToolWeb cloud assessed as a test scan,
-about 10 minutes on 2 cores) are kept in ``--cache`` and reused.
+The held-out tools' candidates are the candidates stage's (``data/candidates``: every ToolWeb
+cloud assessed as a test scan), so a trial costs the fold task functions' fits only.
 
-    python -m scripts.validation_trials --cache /tmp/trials --floors 0.01 0.5 2 --out trials.csv
+    python -m scripts.validation_trials --floors 0.01 0.5 2 --out trials.csv
 """
 import argparse
-import pickle
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from ptool.evaluation.scans import load_scans
 from ptool.data.labels import load_labels
 from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, grouped_folds,
-                                         held_out_inputs, learning_runs, training_runs)
+                                         learning_runs, training_runs)
 from ptool.evaluation.rating import constant_ratings
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
@@ -35,23 +35,9 @@ ROOT = Path(__file__).resolve().parents[1]
 KS = (0.0, 0.5, 1.0, 2.0, 3.0, 5.0)
 
 
-def cached_candidates(cache: Path, labels: pd.DataFrame, p) -> dict:
-    """Each ToolWeb tool's candidates as a test scan's, from ``cache`` when already there."""
-    path = cache / "held_out.pkl"
-    if path.is_file():
-        return pickle.loads(path.read_bytes())
-    masses = labels.groupby("tool").mass_kg.first()
-    clouds = {t: (ROOT / p.raw_dir / "toolweb" / f"{t}.ply", masses[t]) for t in masses.index}
-    cands, _, errors = held_out_inputs(clouds, p.seed, p.workers)
-    print(f"{len(cands)} tools assessed; could not be: {errors}", flush=True)
-    cache.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(pickle.dumps(cands))
-    return cands
-
-
-def predictions(gp, cands) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and std (m,) of the task function at a tool's candidates."""
-    return gp.predict(cands.table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64), return_std=True)
+def predictions(gp, table: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and std (m,) of the task function at a tool's candidates (rows of ``table``)."""
+    return gp.predict(table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64), return_std=True)
 
 
 def fold_ratings(task, data, fold_of, fold, cands, p, gp_params, steps) -> pd.DataFrame:
@@ -64,7 +50,7 @@ def fold_ratings(task, data, fold_of, fold, cands, p, gp_params, steps) -> pd.Da
                                       steps=steps).thresholds
     constant = constant_ratings(data.labels[data.labels.tool.isin(train)].assign(task=task))[task]
     gp, _ = fit_fold_gp(data, train, p.max_train, p.seed, gp_params)
-    pred = {t: predictions(gp, cands[t]) for t in labels.index if t in cands}
+    pred = {t: predictions(gp, table) for t, table in cands.groupby("cloud") if t in labels.index}
     chosen = {k: {t: float((m - k * s).max()) for t, (m, s) in pred.items()} for k in KS}
     rows = []
     for k in KS:
@@ -98,7 +84,6 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--cache", type=Path, required=True)
     parser.add_argument("--floors", type=float, nargs="+", default=[0.01])
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args()
@@ -106,7 +91,7 @@ def main():
     learning = load_params("learning", ROOT / "params.yaml")
     labels = load_labels(ROOT / p.raw_dir)
     labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
-    cands = cached_candidates(args.cache, labels, p)
+    cands, _ = load_scans(ROOT / p.candidates_dir)
     ptools = pd.read_parquet(ROOT / p.ptools)
     augmented = pd.read_parquet(ROOT / p.augmented)
     fold_of = grouped_folds(labels.tool.unique(), p.folds, p.seed)

@@ -78,10 +78,19 @@ augment:
   close_factor: 1.0
   seed: 0
 
+candidates:
+  # Every labelled ToolWeb cloud assessed as a test scan (given segments ignored): the learning
+  # stage calibrates its thresholds on the chosen candidates, the validate stage rates from them.
+  raw_dir: data/raw
+  out_dir: data/candidates
+  workers: 2
+  seed: 0
+
 learning:
   ptools: data/ptools/toolweb.parquet
   toolweb_sim_dir: data/sim
   augmented: data/augment/toolweb_augmented.parquet
+  candidates_dir: data/candidates   # the ToolWeb clouds' candidates: the chain's thresholds
   out_dir: data/learning
   models_dir: models
   first_size: 32
@@ -95,6 +104,9 @@ learning:
     max_iter: 50
     warm_start_size: 1000
     n_threads: 1           # BLAS threads; 1 stays fast when other work shares the cores
+    # floor of 2 standard deviations per input (was 0.01: fold GPs memorised, with length-scales
+    # of 0.01-0.02); chosen on ToolWeb's validation folds (scripts/validation_trials)
+    length_scale_bounds: [2.0, 100000.0]
 
 validate:
   # Grouped K-fold cross-validation over ToolWeb (folds by category): the development loop.
@@ -103,13 +115,13 @@ validate:
   augmented: data/augment/toolweb_augmented.parquet
   sim_dir: data/sim
   learning_dir: data/learning
+  candidates_dir: data/candidates
   tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
   folds: 3
   max_train: 200            # training p-tools per fold's task function (seeded subsample)
   scw_ideal_tools: 15
   scw_nu: 0.2
   random_draws: 2000
-  workers: 2
   seed: 0
 
 evaluate:

@@ -43,11 +43,11 @@ def test_declared_code_covers_every_module_the_stage_runs(name):
     assert not unused, f"stage {name} declares code it never runs: {unused}"
 
 
-def test_a_change_to_learning_code_reaches_only_learning_validation_and_evaluation():
+def test_a_change_to_learning_code_reaches_only_the_stages_that_learn_or_assess():
     touched = {name for name, stage in stages().items()
                if any(Path(d) == Path("ptool/learning/gp.py") or Path(d) in
                       Path("ptool/learning/gp.py").parents for d in stage["deps"])}
-    assert touched == {"learning", "validate", "evaluate"}
+    assert touched == {"candidates", "learning", "validate", "evaluate"}  # assess loads models
 
 
 def test_a_change_to_calibration_reaches_no_simulation():

@@ -74,3 +74,45 @@ def test_trials_summary_scores_each_rule_and_pools_over_folds():
     assert table.loc["lcb0", "pooled"] == 1.0 and table.loc["lcb1", "t1"] == pytest.approx(8 / 9, abs=1e-3)
     assert table.loc["chain0", "pooled"] == pytest.approx(0.5)       # one fold right, one wrong
     assert table.loc["constant", "t2"] == pytest.approx(8 / 9, abs=1e-3)
+
+
+def test_chosen_value_is_each_tools_best_predicted_mean():
+    from ptool.learning.gp import TaskFunction
+    from ptool.learning.stage import chosen_values
+    rng = np.random.default_rng(2)
+    train = random_ptools(30, rng)
+    X = train[list(VECTOR_NAMES)].to_numpy()
+    gp = TaskFunction(optimize=False).fit(X, X[:, 0] - X[:, 3])
+    scans = random_ptools(12, rng).assign(cloud=["b_1"] * 5 + ["a_1"] * 7)
+    chosen = chosen_values(scans, gp)
+    assert list(chosen.index) == ["a_1", "b_1"]
+    mean = gp.predict(scans[list(VECTOR_NAMES)].to_numpy())
+    assert chosen.value["b_1"] == pytest.approx(mean[:5].max())
+    assert chosen.value["a_1"] == pytest.approx(mean[5:].max())
+    assert (chosen["std"] > 0).all()
+
+
+def test_chain_thresholds_separate_the_chosen_values_by_label():
+    from ptool.learning.calibration import ratings_from_thresholds
+    from ptool.learning.stage import chain_calibration
+    values = pd.Series({"a_1": 0.1, "b_1": 0.2, "c_1": 1.1, "d_1": 1.3, "e_1": 5.0})
+    labels = pd.DataFrame({"tool": ["a_1", "b_1", "c_1", "d_1", "e_1", "z_1"],
+                           "rating": [1, 1, 2, 3, 4, 4]})
+    cal, truth = chain_calibration(values, labels)
+    assert list(truth) == [1, 1, 2, 3, 4]                   # z_1 has no chosen value
+    assert cal.metric1 == pytest.approx(1.0)
+    assert list(ratings_from_thresholds(values.to_numpy(), cal.thresholds)) == [1, 1, 2, 3, 4]
+
+
+def test_assessed_scans_survive_a_round_trip_without_pickle(tmp_path):
+    from ptool.evaluation.scans import load_scans, save_scans
+    from ptool.errors import PtoolError
+    table = random_ptools(3, np.random.default_rng(3)).assign(cloud=["a_1", "a_1", "b_1"])
+    descs = {"a_1": np.arange(6.0).reshape(2, 3), "b_1": np.ones((1, 3))}
+    save_scans(tmp_path / "c", table, descs, ["c_1: no segment could be fitted"])
+    back, back_descs = load_scans(tmp_path / "c")
+    pd.testing.assert_frame_equal(back, table)
+    assert back_descs.keys() == descs.keys() and np.array_equal(back_descs["a_1"], descs["a_1"])
+    assert pd.read_csv(tmp_path / "c" / "errors.csv").tool.tolist() == ["c_1"]
+    with pytest.raises(PtoolError, match="candidates stage"):
+        load_scans(tmp_path / "missing")

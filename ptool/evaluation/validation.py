@@ -1,24 +1,23 @@
 """Cross-validation on ToolWeb: the development loop, on the training data only.
 
 ToolWeb's labelled tools are split into K folds grouped by category (every bottle in one fold).
-In each fold, everything that learns sees the training folds alone: the thresholds (each
-training tool's best simulated value against its label), the constant rating, ScW (the
-authors' segments of the training tools) and the task function (the training tools' own
-p-tools and the augmented p-tools both of whose parents come from training tools, as the
-learning stage simulated them). A held-out tool is then rated as a test scan is: from its cloud
-alone (automatic segmentation and candidates, its given segments ignored) and its mass.
+In each fold, everything that learns sees the training folds alone: the task function (the
+training tools' own p-tools and the augmented p-tools both of whose parents come from training
+tools, as the learning stage simulated them), its thresholds (each training tool's chosen value
+from its automatic candidates against its label, as the learning stage calibrates them), the
+constant rating and ScW (the authors' segments of the training tools). A held-out tool is then
+rated as a test scan is: from its cloud alone (automatic segmentation and candidates, its given
+segments ignored, `ptool.evaluation.scans`) and its mass.
 
 Besides Metric 1 of every method, a signal budget says where a loss happens, each against the
 labels: (a) ``physics``: the tool's best simulated value over its own ToolWeb p-tools, through
-the training folds' thresholds (what the worlds know); (b) ``gp_toolweb``: the task function's
-best over the same p-tools (what the learning keeps); (c) ``ours``: its best over the automatic
-candidates (the whole chain). ``chain_thresholds`` rates the same chosen value by thresholds
-calibrated on the chain's own output (the training tools' chosen values, from their automatic
-candidates through the fold's task function, against their labels): a candidate fix, since the
-thresholds of ``ours`` come from simulated values, which the chain never outputs. No
-simulation is run here: every value comes from the simulate and learning stages' runs.
+thresholds calibrated on the training tools' best simulated values (what the worlds know);
+(b) ``gp_toolweb``: the task function's best over the same p-tools, same thresholds (what the
+learning keeps); (c) ``ours``: its best over the automatic candidates (the whole chain).
+``sim_thresholds`` rates the chain's chosen value by the simulation-calibrated thresholds, as
+the chain did before its thresholds were calibrated on its own output. No simulation is run
+here: every value comes from the simulate and learning stages' runs.
 """
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,19 +25,17 @@ import numpy as np
 import pandas as pd
 from scipy.stats import spearmanr
 
-from ptool.assessment.assess import Candidates, candidates, choose
 from ptool.data.labels import category
 from ptool.errors import PtoolError
 from ptool.evaluation.rating import constant_ratings, scw_descriptors, train_scw
-from ptool.io import Cloud, load_cloud
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import (calibrate_thresholds, metric1, random_baseline,
                                         ratings_from_thresholds)
 from ptool.learning.gp import TaskFunction
-from ptool.learning.model_files import TaskModel
-from ptool.learning.stage import KINDS, ptool_keys, training_values
+from ptool.learning.stage import (KINDS, chain_calibration, chosen_values, ptool_keys,
+                                  training_values)
 
-METHODS = ("ours", "scw", "constant", "physics", "gp_toolweb", "chain_thresholds")
+METHODS = ("ours", "scw", "constant", "physics", "gp_toolweb", "sim_thresholds")
 VALUES = {"physics": "physics_value", "gp_toolweb": "gp_toolweb_value", "ours": "value"}
 
 
@@ -72,33 +69,6 @@ def learning_runs(folder: Path, augmented: pd.DataFrame) -> list[pd.DataFrame]:
     if not runs:
         raise PtoolError(f"{folder}: no simulated training p-tools; run the learning stage first")
     return runs
-
-
-def _tool_inputs(item: tuple) -> tuple:
-    """(tool, its candidates or None, its ScW descriptors from automatic segmentation or None,
-    the error) of one ToolWeb cloud assessed as a test scan (runs in a worker process)."""
-    tool, path, mass_kg, seed = item
-    try:
-        cloud = load_cloud(path)
-        scan = Cloud(cloud.points, cloud.normals)          # its given segments are ignored
-        return (tool, candidates(scan, mass_kg, None, seed, name=tool),
-                scw_descriptors(scan, None, seed, tool), "")
-    except PtoolError as exc:
-        return tool, None, None, str(exc)
-
-
-def held_out_inputs(clouds: dict[str, tuple], seed: int, workers: int = 2) -> tuple:
-    """Each tool's candidates and automatic-segmentation ScW descriptors, as a test scan gets
-    them: ``clouds`` tool -> (path, mass kg). Returns (candidates, descriptors, errors)."""
-    items = [(tool, str(path), mass, seed) for tool, (path, mass) in sorted(clouds.items())]
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            results = list(pool.map(_tool_inputs, items))
-    else:
-        results = [_tool_inputs(item) for item in items]
-    cands = {tool: c for tool, c, _, _ in results if c is not None}
-    descs = {tool: d for tool, _, d, _ in results if d is not None}
-    return cands, descs, [f"{tool}: {e}" for tool, _, _, e in results if e]
 
 
 def training_runs(augmented: pd.DataFrame, runs: list[pd.DataFrame],
@@ -165,35 +135,32 @@ def fit_fold_gp(data: FoldData, train: set[str], max_train: int, seed: int,
 
 
 def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
-              held_out: dict[str, Candidates], scw_train: dict, scw_test: dict,
+              scans: pd.DataFrame, scw_train: dict, scw_test: dict,
               settings: dict) -> pd.DataFrame:
     """Every method's rating of the held-out tools of one fold: one row per tool.
 
-    ``held_out`` and ``scw_test`` are each tool's candidates and ScW descriptors as a test
-    scan's (`held_out_inputs`), ``scw_train`` its ScW descriptors from its given segments;
+    ``scans`` and ``scw_test`` are every tool's candidates and ScW descriptors as a test scan's
+    (`ptool.evaluation.scans`), ``scw_train`` its ScW descriptors from its given segments;
     ``settings`` holds threshold_steps, max_train, seed, gp (TaskFunction parameters),
     scw_ideal_tools and scw_nu.
     """
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of.get(t, -1) != fold}
     test = sorted(t for t in labels.index if fold_of.get(t) == fold)
+    train_labels = data.labels[data.labels.tool.isin(train)]
     by_tool = best_values(data.ptools)
     cal = calibrate_thresholds({t: by_tool[t] for t in train if t in by_tool},
                                {t: int(labels[t]) for t in train if t in by_tool},
                                steps=settings["threshold_steps"])
-    constant = constant_ratings(data.labels[data.labels.tool.isin(train)].assign(task=task))[task]
+    constant = constant_ratings(train_labels.assign(task=task))[task]
     gp, n_train = fit_fold_gp(data, train, settings["max_train"], settings["seed"], settings["gp"])
-    model = TaskModel(task, gp, cal.thresholds, np.zeros(21), ("superquadric", "superquadric"))
     try:
-        scw = train_scw({t: scw_train[t] for t in train if t in scw_train},
-                        data.labels[data.labels.tool.isin(train)], settings["scw_ideal_tools"],
-                        settings["scw_nu"])
+        scw = train_scw({t: scw_train[t] for t in train if t in scw_train}, train_labels,
+                        settings["scw_ideal_tools"], settings["scw_nu"])
     except PtoolError:  # no training tool rated 4: ScW has nothing to learn from in this fold
         scw = None
-    train_values = {t: np.array([choose(held_out[t], model).value])
-                    for t in sorted(train) if t in held_out}
-    chain = calibrate_thresholds(train_values, {t: int(labels[t]) for t in train_values},
-                                 steps=settings["threshold_steps"]).thresholds
+    chosen = chosen_values(scans[scans.cloud.isin(train | set(test))], gp)
+    chain = chain_calibration(chosen.value, train_labels, settings["threshold_steps"])[0].thresholds
     rows = []
     for tool in test:
         row = {"task": task, "fold": fold, "tool": tool, "category": category(tool),
@@ -202,10 +169,11 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
         if len(own):
             row["physics_value"] = float(by_tool[tool].max())
             row["gp_toolweb_value"] = float(gp.predict(own[list(VECTOR_NAMES)].to_numpy()).max())
-        if tool in held_out:
-            chosen = choose(held_out[tool], model)
-            row |= {"value": chosen.value, "std": chosen.std, "ours": chosen.rating,
-                    "chain_thresholds": int(ratings_from_thresholds([chosen.value], chain)[0])}
+        if tool in chosen.index:
+            value = chosen.value[tool]
+            row |= {"value": value, "std": chosen["std"][tool],
+                    "ours": int(ratings_from_thresholds([value], chain)[0]),
+                    "sim_thresholds": int(ratings_from_thresholds([value], cal.thresholds)[0])}
         if scw is not None and tool in scw_test:
             score = scw[0].score(scw_test[tool])
             row["scw"] = int(ratings_from_thresholds([score], scw[1])[0])

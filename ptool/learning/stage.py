@@ -1,4 +1,5 @@
-"""Learning one task: calibrate thresholds, train a first task function, balance, retrain.
+"""Learning one task: calibrate thresholds, train a first task function, balance, retrain,
+then calibrate the thresholds the model rates with on the chain's own output.
 
 The steps of the learning stage (paper, Sections IV-B/C), each a small function over tables
 with the 21 vector columns `VECTOR_NAMES` plus ``grasp_kind`` and ``action_kind``.
@@ -122,3 +123,33 @@ def toolweb_fit(gp: TaskFunction, ptools: pd.DataFrame, sim: pd.DataFrame, thres
             "rating_agreement": float(np.mean(ratings_from_thresholds(pred, thresholds)
                                               == ratings_from_thresholds(truth, thresholds)))}
 
+
+
+def chosen_values(scans: pd.DataFrame, gp: TaskFunction) -> pd.DataFrame:
+    """The chain's choice for each scanned tool, as `ptool.assessment.assess.choose` makes it.
+
+    ``scans`` holds candidate p-tools (the 21 `VECTOR_NAMES`) of many tools, ``cloud`` naming
+    the tool. Returns one row per tool (index: tool): ``value``, the highest predicted mean
+    over its candidates, and ``std``, the predictive std of that candidate (task units).
+    """
+    X = scans[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
+    mean = gp.predict(X)
+    best = pd.Series(mean).groupby(scans["cloud"].to_numpy()).idxmax()
+    _, std = gp.predict(X[best.to_numpy()], return_std=True)
+    return pd.DataFrame({"value": mean[best.to_numpy()], "std": std}, index=best.index)
+
+
+def chain_calibration(values: pd.Series, labels: pd.DataFrame,
+                      steps: int = 100) -> tuple[Calibration, np.ndarray]:
+    """Thresholds calibrated on the chain's output: each labelled tool's chosen value
+    (`chosen_values`, index: tool) against its rating (``labels``: ``tool``, ``rating``).
+    Returns the calibration and the ratings (n_tools,) in the order of its ``best_values``.
+
+    The simulation-calibrated thresholds place the bands on simulated values, which the chain
+    never outputs: its chosen value is the GP's best over 50-100 automatic candidates.
+    """
+    rated = labels.set_index("tool")["rating"]
+    common = sorted(set(values.index) & set(rated.index))
+    truth = np.array([int(rated[t]) for t in common])
+    return calibrate_thresholds({t: [values[t]] for t in common}, dict(zip(common, truth)),
+                                steps=steps), truth

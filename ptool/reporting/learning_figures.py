@@ -6,7 +6,8 @@ from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.reporting.style import THRESHOLD_COLOUR
 
 
-def calibration_plot(cal, truth: np.ndarray, task: str) -> plt.Figure:
+def calibration_plot(cal, truth: np.ndarray, task: str,
+                     xlabel: str = "best p-tool value (simulation units)") -> plt.Figure:
     """Each training tool's best value against its label, with the calibrated thresholds."""
     rng = np.random.default_rng(0)
     fig, ax = plt.subplots(figsize=(6, 3.2))
@@ -14,7 +15,7 @@ def calibration_plot(cal, truth: np.ndarray, task: str) -> plt.Figure:
     for t in cal.thresholds:
         ax.axvline(t, color=THRESHOLD_COLOUR, lw=1)
     ax.set_yticks([1, 2, 3, 4])
-    ax.set_xlabel("best p-tool value (simulation units)")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("label")
     ax.set_title(f"{task}: thresholds {', '.join(f'{t:.4g}' for t in cal.thresholds)}; "
                  f"Metric 1 = {cal.metric1:.3f}", fontsize=9)

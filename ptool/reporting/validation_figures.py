@@ -4,7 +4,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-BARS = ("ours", "chain_thresholds", "scw", "constant", "random", "physics", "gp_toolweb")
+BARS = ("ours", "sim_thresholds", "scw", "constant", "random", "physics", "gp_toolweb")
 
 
 def metric1_bars(summary: pd.DataFrame) -> plt.Figure:
