@@ -4,6 +4,7 @@ Run from the repository root::
 
     python -m bench.bench_fidelity                                  # all 1589 p-tools, 5 tasks
     python -m bench.bench_fidelity --tasks rolling_dough --per-tool 3 --out /tmp/f.json
+    python -m bench.bench_fidelity --tasks rolling_dough --merge    # replace one task's entry
 
 Every ToolWeb p-tool (``data/ptools/toolweb.parquet``, the ptools stage's output) is simulated
 once per task (1 trial, seed 0) with ``ptool.sim.batch.simulate_many`` on 2 workers.  Each tool's
@@ -13,7 +14,8 @@ with people's ratings: ToolWeb's own files for hammering, lifting and scooping
 ``data/labels/toolweb_rolling_cutting_hand.csv`` for rolling and cutting.  Reported per task
 (``ptool.sim.fidelity.fidelity``): Spearman per tool and per category, the per-category table,
 the share of tools at the score's ceiling and floor, CPU seconds per run, failure reasons.
-Writes reports/bench/fidelity.json.  ToolArtec and Kinect data are never read.
+Writes reports/bench/fidelity.json (with ``--merge``, only the tasks run are replaced in it; the
+others stay, and ``earlier_runs`` names them).  ToolArtec and Kinect data are never read.
 """
 from __future__ import annotations
 
@@ -69,6 +71,12 @@ def run_task(table, task, ratings, workers, seed, values_dir=None) -> dict:
     return entry
 
 
+def merged(old: dict, new: dict) -> dict:
+    """``new`` with the task entries of ``old`` that it did not run, listed in ``earlier_runs``."""
+    kept = {t: e for t, e in old["tasks"].items() if t not in new["tasks"]}
+    return new | {"tasks": kept | new["tasks"], "earlier_runs": sorted(kept)}
+
+
 def main(argv=None) -> dict:
     from ptool.tasks import TASKS
 
@@ -81,6 +89,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=str(ROOT / "reports" / "bench" / "fidelity.json"))
+    ap.add_argument("--merge", action="store_true",
+                    help="keep the other tasks' entries of an existing --out file")
     args = ap.parse_args(argv if argv is not None else [])
     table = pd.read_parquet(ROOT / "data" / "ptools" / "toolweb.parquet")
     if args.match:
@@ -98,6 +108,8 @@ def main(argv=None) -> dict:
               file=sys.stderr)
     report["load_avg_1min_after"] = round(os.getloadavg()[0], 2)
     out = Path(args.out)
+    if args.merge and out.is_file():
+        report = merged(json.loads(out.read_text()), report)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=1) + "\n")
     return report

@@ -38,3 +38,12 @@ def test_mismatched_or_unrated_input_refused():
         fidelity([0.1, 0.2], ["a_1"], RATINGS, (0, 1))
     with pytest.raises(PtoolError, match="no simulated tool"):
         fidelity([0.1], ["zzz"], RATINGS, (0, 1))
+
+
+def test_a_merged_report_keeps_the_tasks_not_run_again():
+    from bench.bench_fidelity import merged
+    old = {"n_ptools": 10, "tasks": {"a": {"v": 1}, "b": {"v": 2}}}
+    new = {"n_ptools": 12, "tasks": {"b": {"v": 3}}}
+    out = merged(old, new)
+    assert out["tasks"] == {"a": {"v": 1}, "b": {"v": 3}}
+    assert out["earlier_runs"] == ["a"] and out["n_ptools"] == 12
