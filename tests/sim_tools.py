@@ -29,7 +29,7 @@ BLADE = ptool(grasp=(0.012, 0.012, 0.05), action=(0.012, 0.06, 0.001), vec=(0, 0
 MUG = ptool(grasp=(0.01, 0.005, 0.03), action=(0.04, 0.04, 0.05), vec=(0.05, 0, 0),
             euler=(0, 0, 0), mass=0.35)
 # scooping: a bowl (superparaboloid action part, 9 cm across and 6 cm deep: a cavity that keeps
-# grains when tipped 60 degrees; a 3.5 cm deep dish keeps none) vs a flat blade
+# grains when carried tipped) vs a flat blade, whose grains roll off
 BOWL = ptool(grasp=(0.01, 0.01, 0.08), action=(0.045, 0.045, 0.06), vec=(0, 0, 0.12),
              mass=0.15, ashape=(0.5, 1))
 FLAT = ptool(grasp=(0.01, 0.01, 0.08), action=(0.045, 0.045, 0.002), vec=(0, 0, 0.12),

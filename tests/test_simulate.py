@@ -11,12 +11,12 @@ from ptool.sim.placement import placement
 from ptool.sim.run import simulate, simulate_run
 from ptool.sim.tool_body import tool_geometry
 from ptool.tasks import TASKS
-from sim_tools import (BLADE, BOTTLE, BOWL, FLAT, FORK, HAMMER, MUG, PIN, SPATULA, STICK)
+from sim_tools import (BLADE, BOTTLE, BOWL, FLAT, FORK, HAMMER, MUG, PIN, STICK)
 
 ORDERINGS = [
     # task, better tool, worse tool, kinds of the better tool's parts
     ("hammering_nail", HAMMER, STICK, "superquadric"),
-    ("lifting_pancake", SPATULA, BOTTLE, "superquadric"),
+    ("lifting_pancake", BLADE, BOTTLE, "superquadric"),  # SPATULA's 4 mm square edge: a pinch
     ("rolling_dough", PIN, FORK, "superquadric"),
     ("cutting_lasagna", BLADE, MUG, "superquadric"),
     ("scooping_grains", BOWL, FLAT, "superparaboloid"),

@@ -27,12 +27,22 @@ PyBullet translation and departures:
 - The pancake lies on the table (the "block"); a static back wall stands 1 cm beyond it.
 - Placement: lifting task frame (grasp -> action along +x, action axis up); the lowest point of
   the ACTION part rests 0.5 mm above the table top, its front 5 mm behind the pancake.  The grasp
-  part does not collide with the table or the wall (in the authors' world the hand's arm holds
-  the tool above the block; with a generic placement a thick handle would otherwise keep a thin
-  blade from reaching the table).
+  part does not collide with the table, the wall or the pancake (in the authors' world the hand's
+  arm holds the tool above the block; with a generic placement a thick handle would otherwise
+  keep a thin blade from reaching the table, or shove and carry the pancake in the blade's place;
+  not colliding with the pancake is a departure of issue 13's rework).
 - Motions: prismatic x at 0.1 m/s (force limit 50 N) until the tool touches the wall or stops
   moving for 0.15 s (pancake jammed against the wall), then prismatic z up 0.15 m at 0.15 m/s
   (speed not given by the authors), then 0.3 s of holding before scoring.
+- Departure: while lifting, the hand holds its place along x with at most HOLD_X_FORCE_N = 1 N
+  (was 50 N).  A tool that cannot get under the pancake pinched it against the back wall with
+  up to 50 N and carried it up by friction; a person lifts a pancake from below and does not
+  squeeze it against a wall.  At 1 N the friction it can give (about 0.24 N) is below the
+  pancake's weight (0.49 N).
+- Departure: a pancake whose centre rose less than MIN_RISE_FRAC = 1/2 of LIFT_M scores 0.  The
+  authors' formula gives a pancake left on the table 0 to 0.25 by how flat it stayed (flat and
+  level: 4 - 3.75), so it ranked the tools that failed the task by how they pushed it; a pancake
+  not lifted is the job not done.
 - Time step 1/120 s, 10 solver iterations.  Failure: the tool never touched the pancake
   ("no contact"); the tool cannot move at all ("stuck").
 """
@@ -58,6 +68,8 @@ LIFT_SPEED = 0.15
 HOLD_S = 0.3
 JOINT_FRICTION_NM = 0.0005  # a floppy pancake: droops beyond a narrow support
 WALL_FRICTION = 0.0  # a smooth back wall: a pancake pinched against it is not lifted by friction
+HOLD_X_FORCE_N = 1.0  # while lifting the hand holds x by at most this: it does not pinch
+MIN_RISE_FRAC = 0.5  # a pancake whose centre rose less than this share of LIFT_M scores 0
 SCORE_RANGE = (0.0, 3.0)  # the authors' lifting score: at best 4 - 1 (f = 1, flat, at height)
 
 
@@ -113,7 +125,10 @@ def sphere_positions(c, body) -> np.ndarray:
 
 
 def pancake_score(points: np.ndarray, center_z: float, expected_z: float) -> float:
-    """The authors' lifting score from sphere centres (n, 3)."""
+    """The authors' lifting score from sphere centres (n, 3) and the centre's height (m) against
+    the expected lifted height (m); 0 when the centre rose less than MIN_RISE_FRAC of LIFT_M."""
+    if center_z < expected_z - (1.0 - MIN_RISE_FRAC) * LIFT_M:
+        return 0.0
     cen = points.mean(axis=0)
     _, _, vt = np.linalg.svd(points - cen)
     normal = vt[2]
@@ -142,9 +157,10 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
                     [(p.JOINT_PRISMATIC, (1, 0, 0), grasp_pt), (p.JOINT_PRISMATIC, (0, 0, 1), grasp_pt)],
                     visual=visual)
     for link, owner in zip(rig.tool_links, geom.piece_part):
-        if owner == "grasp":
-            for other in (wall, tbl):
-                c.setCollisionFilterPair(rig.body, other, link, -1, 0)
+        if owner == "grasp":  # the hand holds the handle clear of table, wall and pancake
+            for other, n_links in ((wall, 0), (tbl, 0), (pancake, c.getNumJoints(pancake))):
+                for j in range(-1, n_links):
+                    c.setCollisionFilterPair(rig.body, other, link, j, 0)
     scene = {"rig": rig, "targets": [pancake, wall]}
     if visual:
         return np.nan, "", scene
@@ -177,7 +193,8 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     lift_steps = int(LIFT_M / LIFT_SPEED / DT_S)
     for step in range(lift_steps + int(HOLD_S / DT_S)):
         v = LIFT_SPEED if step < lift_steps else 0.0
-        c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=50)
+        c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=0,
+                                force=HOLD_X_FORCE_N)
         c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=v, force=200)
         c.stepSimulation()
     spheres = sphere_positions(c, pancake)

@@ -12,8 +12,10 @@ PyBullet translation and departures:
   multibody with 100 prismatic links costs about 4x more per step than 100 one-link multibodies
   (its constraint rows span all 100 degrees of freedom, O(n^2)), so we depart from REFERENCE's
   one-multibody advice for the dough.  Joint friction 5 N becomes a velocity motor with target 0 and force limit 5 N;
-  damping 1 is the joint damping.  A cell can only be pushed down, never below 3 mm (the height
-  at which the authors' score is perfect), so the best score is 10.
+  damping 1 is the joint damping.  A cell can only be pushed down; its joint limit stops it at 3 mm
+  (the height at which the authors' score is perfect), but PyBullet lets the pressed cells
+  overshoot it (measured: to -1 mm with the bounded press, -4 mm with the old pure force); the
+  score counts every cell at most 3.5 mm high as flat, so the overshoot does not change it.
 - Placement (departure, issue 13): the action part's LONGEST axis lies exactly along y,
   horizontal and across the motion, whatever the grasp direction (a roller turns about its long
   axis); grasp -> action as close as possible to (1, 0, -1)/sqrt 2, the handle up and behind.
@@ -28,10 +30,20 @@ PyBullet translation and departures:
   a stable system at 1/120 s), and the table stops the tool by a joint limit (100 N on a light
   tool tunnels through the table's box).
 - Motions: start with the tool's lowest point 3 mm above the highest cell and the action part's
-  centre over the dough's near edge; descend at 0.2 m/s until contact; then press down with
-  100 N (torque-controlled z joint) and move along +x at 0.25 m/s (speed not given by the
-  authors; force limit 200 N) until the action part has crossed the far edge.
-- Score: the authors' formula, [0, 10] (10: every cell at 3 mm).
+  centre over the dough's near edge; descend at 0.2 m/s until contact; then press down and move
+  along +x at 0.25 m/s (speed not given by the authors; force limit 200 N) until the action part
+  has crossed the far edge.
+- The press has a bounded speed (departure): the z joint is driven down at most PRESS_SPEED =
+  0.2 m/s (the descent's speed) with at most PRESS_N = 100 N (velocity control with a force
+  limit), not a pure 100 N force.  A hand presses at a finite speed; a pure force slammed light
+  sticks under the cells.
+- Score (departure): 10 x the share of the dough's cells (its area) at most H_FLAT = 3.5 mm high
+  (the 3 mm floor + 0.5 mm), SCORE_RANGE (0, 10).  The authors' formula is nearly
+  10 - 1000 (mean height - 3 mm) (the squared deviations add under 1), so any lowering of the
+  mean counts, however patchy; what rolling is for is dough flat over its area.
+- Tried and dropped (full ToolWeb run): counting only cells flattened under rolling contact
+  (the tool's surface sliding over the cell at most 0.05-0.2 m/s): per-tool Spearman
+  0.29-0.39 against 0.41 (docs/simulation.md).
 - Time step 1/120 s, 10 solver iterations.  Failure: no contact during the descent ("no
   contact"); no progress for 0.3 s ("stuck").
 - Trials differ by their random initial heights (and placement jitter after trial 0).
@@ -58,12 +70,14 @@ H_FLOOR = 0.003
 CELL_FRICTION_N = 5.0
 CELL_DAMPING = 1.0
 PRESS_N = 100.0
+PRESS_SPEED = 0.2  # m/s, the press's bounded speed: the hand drives down at most this fast
+H_FLAT = 0.0035    # m, a cell at most this high counts as flattened (3 mm floor + 0.5 mm)
 ADVANCE_SPEED = 0.25
 DESCENT_SPEED = 0.2
 HAND_KG = 0.5  # the hand moving the tool: its mass rides on the pressing joint
 SPIN_FREE, SPIN_PRESSED = 15.0, 10.0  # rad/s, the authors' (10 rad/s x 2.5 cm = the 0.25 m/s advance)
 SPIN_NM = 5.0
-SCORE_RANGE = (0.0, 10.0)  # the authors' rolling score (10 = all cells at 3 mm)
+SCORE_RANGE = (0.0, 10.0)  # 10 x the share of the dough's area flattened (10 = all cells)
 
 
 def build_dough(c, heights: np.ndarray):
@@ -100,8 +114,8 @@ def dough_heights(c, bodies, initial: np.ndarray) -> np.ndarray:
 
 
 def dough_score(h: np.ndarray) -> float:
-    """The authors' rolling score from cell heights (m)."""
-    return max(0.0, 10.0 - 1000.0 * ((h.mean() - H_FLOOR) + np.sum((h - h.mean()) ** 2)))
+    """10 x the share of the dough's cells (its area; h: (n,) heights, m) at most H_FLAT high."""
+    return 10.0 * float(np.mean(h <= H_FLAT))
 
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
@@ -145,10 +159,10 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
         return np.nan, "no contact", scene
     travel = end_x - start_x
     watch = StallWatch(ADVANCE_SPEED, DT_S, c.getJointState(rig.body, 0)[0])
-    c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=0, force=0)
     for step in range(int(3 * travel / ADVANCE_SPEED / DT_S) + 1):
         c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=ADVANCE_SPEED, force=200)
-        c.setJointMotorControl2(rig.body, 1, p.TORQUE_CONTROL, force=-PRESS_N)
+        c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=-PRESS_SPEED,
+                                force=PRESS_N)
         c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=SPIN_PRESSED, force=SPIN_NM)
         c.stepSimulation()
         x = c.getJointState(rig.body, 0)[0]
@@ -162,4 +176,4 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     h = dough_heights(c, cells, heights)
     if not np.all(np.isfinite(h)):
         return np.nan, "unstable physics", scene
-    return dough_score(np.clip(h, H_FLOOR, H_MAX)), "", scene
+    return dough_score(h), "", scene

@@ -1,0 +1,28 @@
+"""Rolling dough: the flattened-area score and the bounded press."""
+import numpy as np
+import pytest
+
+from ptool.sim import rolling
+from ptool.sim.run import simulate
+from sim_tools import ptool
+
+# a cylinder with its handle on its axis (a rolling pin) vs a thin light stick on the same axis
+ROLLER = ptool(grasp=(0.012, 0.012, 0.05), action=(0.025, 0.025, 0.12), vec=(0, 0, 0.17),
+               euler=(0, 0, 0), mass=0.8, ashape=(0.2, 1))
+THIN = ptool(grasp=(0.004, 0.004, 0.05), action=(0.004, 0.004, 0.07), vec=(0, 0, 0.12),
+             euler=(0, 0, 0), mass=0.01, ashape=(0.2, 1))
+
+
+def test_score_is_ten_times_the_flattened_share():
+    h = np.full(100, 0.010)
+    assert rolling.dough_score(h) == 0.0
+    h[:25] = rolling.H_FLAT
+    assert rolling.dough_score(h) == pytest.approx(2.5)
+    assert rolling.dough_score(np.full(100, rolling.H_FLOOR)) == rolling.SCORE_RANGE[1]
+
+
+def test_rolling_pin_flattens_more_than_a_thin_stick():
+    pin = simulate(ROLLER, "rolling_dough", seed=0, trials=2)
+    stick = simulate(THIN, "rolling_dough", seed=0, trials=2)
+    assert pin.ok and pin.value > 8.0
+    assert pin.value > (stick.value if stick.ok else 0.0) + 4.0
