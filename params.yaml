@@ -116,10 +116,7 @@ learning:
     n_restarts: 0
     max_iter: 200
     warm_start_size: 1000
-    n_threads: 1           # BLAS threads; 1 stays fast when other work shares the cores
-    # floor of 2 standard deviations per input (was 0.01: fold GPs memorised, with length-scales
-    # of 0.01-0.02); chosen on ToolWeb's validation folds (scripts/validation_trials)
-    length_scale_bounds: [2.0, 100000.0]
+    n_threads: 2           # BLAS threads: the GP fits run alone, after the stage's simulations
 
 validate:
   # Grouped K-fold cross-validation over ToolWeb (folds by category): the development loop.
