@@ -116,3 +116,17 @@ def test_assessed_scans_survive_a_round_trip_without_pickle(tmp_path):
     assert pd.read_csv(tmp_path / "c" / "errors.csv").tool.tolist() == ["c_1"]
     with pytest.raises(PtoolError, match="candidates stage"):
         load_scans(tmp_path / "missing")
+
+
+def test_physics_ceiling_rates_held_out_tools_by_the_training_folds_thresholds():
+    from scripts.physics_ceiling import physics_rows
+    tools = ["a_1", "a_2", "b_1", "b_2", "c_1", "c_2"]
+    ptools = pd.DataFrame({"cloud": [t for t in tools for _ in range(2)],
+                           "value": [0.1, np.nan, 0.2, 0.1, 1.0, 0.9, 1.1, 0.5, 2.0, 1.9, 2.2,
+                                     np.nan]})
+    labels = pd.DataFrame({"tool": tools, "rating": [1, 1, 2, 2, 4, 4]})
+    fold_of = {t: int(t[-1]) - 1 for t in tools}             # fold 0: *_1, fold 1: *_2
+    rows = physics_rows("t", ptools, labels, fold_of, folds=2, steps=100)
+    assert len(rows) == 6 and set(rows.fold) == {0, 1}
+    assert rows.set_index("tool").physics_value["c_2"] == pytest.approx(2.2)
+    assert list(rows.physics) == list(rows.truth)           # the values separate the labels
