@@ -13,9 +13,9 @@ from pathlib import Path
 import pandas as pd
 
 from ptool.data.labels import category, load_labels
-from ptool.evaluation.rating import constant_ratings
-from ptool.evaluation.validation import best_values, fold_metrics, grouped_folds, summary
-from ptool.learning.calibration import calibrate_thresholds, ratings_from_thresholds
+from ptool.evaluation.validation import (best_values, fold_baselines, fold_metrics,
+                                         grouped_folds, summary)
+from ptool.learning.calibration import ratings_from_thresholds
 from ptool.pipeline.params import load_params
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,10 +28,8 @@ def physics_rows(task: str, ptools: pd.DataFrame, labels: pd.DataFrame,
     rated = labels.set_index("tool")["rating"]
     rows = []
     for fold in range(folds):
-        train = [t for t in rated.index if fold_of[t] != fold and t in by_tool]
-        cal = calibrate_thresholds({t: by_tool[t] for t in train},
-                                   {t: int(rated[t]) for t in train}, steps=steps)
-        constant = constant_ratings(labels[labels.tool.isin(train)].assign(task=task))[task]
+        train = {t for t in rated.index if fold_of[t] != fold}
+        cal, constant = fold_baselines(task, by_tool, labels, train, steps)
         for tool in sorted(t for t in rated.index if fold_of[t] == fold and t in by_tool):
             best = float(by_tool[tool].max())
             rows.append({"task": task, "fold": fold, "tool": tool, "category": category(tool),

@@ -24,9 +24,8 @@ import pandas as pd
 
 from ptool.evaluation.scans import load_scans
 from ptool.data.labels import load_labels
-from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, grouped_folds,
-                                         learning_runs, training_runs)
-from ptool.evaluation.rating import constant_ratings
+from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, fold_baselines,
+                                         grouped_folds, learning_runs, training_runs)
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
 from ptool.pipeline.params import load_params
@@ -44,11 +43,8 @@ def fold_ratings(task, data, fold_of, fold, cands, p, gp_params, steps) -> pd.Da
     """Every variant's rating of the held-out tools of one fold (one row per tool)."""
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of.get(t, -1) != fold}
-    by_tool = best_values(data.ptools)
-    thresholds = calibrate_thresholds({t: by_tool[t] for t in train if t in by_tool},
-                                      {t: int(labels[t]) for t in train if t in by_tool},
-                                      steps=steps).thresholds
-    constant = constant_ratings(data.labels[data.labels.tool.isin(train)].assign(task=task))[task]
+    cal, constant = fold_baselines(task, best_values(data.ptools), data.labels, train, steps)
+    thresholds = cal.thresholds
     gp, _ = fit_fold_gp(data, train, p.max_train, p.seed, gp_params)
     pred = {t: predictions(gp, table) for t, table in cands.groupby("cloud") if t in labels.index}
     chosen = {k: {t: float((m - k * s).max()) for t, (m, s) in pred.items()} for k in KS}

@@ -119,6 +119,19 @@ def calibration_points(data: FoldData) -> pd.DataFrame:
                          "label": labels[common].astype(int).to_numpy()})
 
 
+def fold_baselines(task: str, by_tool: dict[str, np.ndarray], labels: pd.DataFrame,
+                   train: set[str], steps: int) -> tuple:
+    """What the training folds give every method: the thresholds calibrated on each training
+    tool's best simulated value (``by_tool``, `best_values`) against its label, and the best
+    constant rating of their labels (``labels``: ``tool``, ``rating``). Returns (Calibration,
+    constant rating)."""
+    rated = labels.set_index("tool")["rating"]
+    known = [t for t in sorted(train) if t in by_tool]
+    cal = calibrate_thresholds({t: by_tool[t] for t in known}, {t: int(rated[t]) for t in known},
+                               steps=steps)
+    return cal, constant_ratings(labels[labels.tool.isin(train)].assign(task=task))[task]
+
+
 def fit_fold_gp(data: FoldData, train: set[str], max_train: int, seed: int,
                 gp_params: dict) -> tuple[TaskFunction, int]:
     """The task function of one fold and the number of p-tools it learnt from: training tools'
@@ -149,10 +162,7 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
     test = sorted(t for t in labels.index if fold_of.get(t) == fold)
     train_labels = data.labels[data.labels.tool.isin(train)]
     by_tool = best_values(data.ptools)
-    cal = calibrate_thresholds({t: by_tool[t] for t in train if t in by_tool},
-                               {t: int(labels[t]) for t in train if t in by_tool},
-                               steps=settings["threshold_steps"])
-    constant = constant_ratings(train_labels.assign(task=task))[task]
+    cal, constant = fold_baselines(task, by_tool, data.labels, train, settings["threshold_steps"])
     gp, n_train = fit_fold_gp(data, train, settings["max_train"], settings["seed"], settings["gp"])
     try:
         scw = train_scw({t: scw_train[t] for t in train if t in scw_train}, train_labels,
