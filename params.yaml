@@ -105,6 +105,7 @@ learning:
   out_dir: data/learning
   models_dir: models
   first_size: 5000
+  first_fit_size: 2000   # the first task function's fit (seeded subsample): it only rates the pool
   balanced_size: 5000
   tolerance: 0.05
   threshold_steps: 100

@@ -94,6 +94,7 @@ learning:
   out_dir: data/learning
   models_dir: models
   first_size: 32
+  first_fit_size: 16
   balanced_size: 24
   tolerance: 0.05
   threshold_steps: 100
