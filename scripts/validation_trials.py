@@ -7,9 +7,11 @@ mean over folds of each fold's pooled figure, as the stage reports it):
 * the task function's length-scale floor (``--floors``, in standard deviations of each input;
   ``0.01`` is the committed bound);
 * the value a tool gets: the highest mean minus k standard deviations over its candidates
-  (``lcb<k>``; ``lcb0`` is the committed rule), rated by the training folds' thresholds, or by
-  thresholds calibrated on the chain's own output (``chain<k>``: the training tools' values so
-  obtained against their labels).
+  (``lcb<k>``), rated by the training folds' thresholds, or by thresholds calibrated on the
+  chain's own output (``chain<k>``: the training tools' values so obtained against their labels;
+  ``chain0`` is the committed rule);
+* with ``clip`` in the variant's name, each candidate's mean clipped to the task score's
+  physical range (`SCORE_RANGE` of its world) before the choice.
 
 The held-out tools' candidates are the candidates stage's (``data/candidates``: every ToolWeb
 cloud assessed as a test scan), so a trial costs the fold task functions' fits only.
@@ -29,6 +31,7 @@ from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, fol
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
 from ptool.pipeline.params import load_params
+from ptool.sim.run import task_module
 
 ROOT = Path(__file__).resolve().parents[1]
 KS = (0.0, 0.5, 1.0, 2.0, 3.0, 5.0)
@@ -47,17 +50,19 @@ def fold_ratings(task, data, fold_of, fold, cands, p, gp_params, steps) -> pd.Da
     thresholds = cal.thresholds
     gp, _ = fit_fold_gp(data, train, p.max_train, p.seed, gp_params)
     pred = {t: predictions(gp, table) for t, table in cands.groupby("cloud") if t in labels.index}
-    chosen = {k: {t: float((m - k * s).max()) for t, (m, s) in pred.items()} for k in KS}
+    low, high = task_module(task).SCORE_RANGE
     rows = []
-    for k in KS:
-        train_values = {t: np.array([v]) for t, v in chosen[k].items() if t in train}
+    for k, clip in [(k, clip) for clip in (False, True) for k in KS]:
+        chosen = {t: float(((np.clip(m, low, high) if clip else m) - k * s).max())
+                  for t, (m, s) in pred.items()}
+        train_values = {t: np.array([v]) for t, v in chosen.items() if t in train}
         chain = calibrate_thresholds(train_values, {t: int(labels[t]) for t in train_values},
                                      steps=steps).thresholds
         for tool in sorted(set(labels.index) - train):
-            row = {"task": task, "fold": fold, "tool": tool, "k": k, "truth": int(labels[tool]),
-                   "constant": constant, "lcb": 1, "chain": 1}
-            if tool in chosen[k]:
-                v = [chosen[k][tool]]
+            row = {"task": task, "fold": fold, "tool": tool, "k": k, "clip": clip,
+                   "truth": int(labels[tool]), "constant": constant, "lcb": 1, "chain": 1}
+            if tool in chosen:
+                v = [chosen[tool]]
                 row |= {"lcb": int(ratings_from_thresholds(v, thresholds)[0]),
                         "chain": int(ratings_from_thresholds(v, chain)[0])}
             rows.append(row)
@@ -66,11 +71,12 @@ def fold_ratings(task, data, fold_of, fold, cands, p, gp_params, steps) -> pd.Da
 
 def summary(rows: pd.DataFrame) -> pd.DataFrame:
     """Metric 1 per (floor, rule) and task, and pooled (mean over folds)."""
-    long = rows.melt(id_vars=["floor", "task", "fold", "tool", "k", "truth"],
+    long = rows.melt(id_vars=["floor", "task", "fold", "tool", "k", "clip", "truth"],
                      value_vars=["lcb", "chain", "constant"], var_name="rule", value_name="rating")
     long["variant"] = np.where(long.rule == "constant", "constant",
-                               long.rule + long.k.map("{:g}".format))
-    long = long[(long.rule != "constant") | (long.k == 0)]
+                               long.rule + long.k.map("{:g}".format)
+                               + np.where(long["clip"], " clip", ""))
+    long = long[(long.rule != "constant") | ((long.k == 0) & ~long["clip"])]
     score = lambda g: metric1(g.rating, g.truth)                       # noqa: E731
     keys = ["floor", "variant"]
     per_task = long.groupby(keys + ["task"]).apply(score).unstack("task")
