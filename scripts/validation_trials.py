@@ -19,6 +19,7 @@ cloud assessed as a test scan), so a trial costs the fold task functions' fits o
     python -m scripts.validation_trials --floors 0.01 0.5 2 --out trials.csv
 """
 import argparse
+from itertools import product
 from pathlib import Path
 
 import numpy as np
@@ -47,14 +48,14 @@ def fold_ratings(task, data, fold_of, fold, cands, p, gp_params, steps) -> pd.Da
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of.get(t, -1) != fold}
     cal, constant = fold_baselines(task, best_values(data.ptools), data.labels, train, steps)
-    thresholds = cal.thresholds
     gp, _ = fit_fold_gp(data, train, p.max_train, p.seed, gp_params)
     pred = {t: predictions(gp, table) for t, table in cands.groupby("cloud") if t in labels.index}
     low, high = task_module(task).SCORE_RANGE
+    means = {False: {t: m for t, (m, _) in pred.items()},
+             True: {t: np.clip(m, low, high) for t, (m, _) in pred.items()}}
     rows = []
-    for k, clip in [(k, clip) for clip in (False, True) for k in KS]:
-        chosen = {t: float(((np.clip(m, low, high) if clip else m) - k * s).max())
-                  for t, (m, s) in pred.items()}
+    for clip, k in product((False, True), KS):
+        chosen = {t: float((means[clip][t] - k * s).max()) for t, (_, s) in pred.items()}
         train_values = {t: np.array([v]) for t, v in chosen.items() if t in train}
         chain = calibrate_thresholds(train_values, {t: int(labels[t]) for t in train_values},
                                      steps=steps).thresholds
@@ -63,7 +64,7 @@ def fold_ratings(task, data, fold_of, fold, cands, p, gp_params, steps) -> pd.Da
                    "truth": int(labels[tool]), "constant": constant, "lcb": 1, "chain": 1}
             if tool in chosen:
                 v = [chosen[tool]]
-                row |= {"lcb": int(ratings_from_thresholds(v, thresholds)[0]),
+                row |= {"lcb": int(ratings_from_thresholds(v, cal.thresholds)[0]),
                         "chain": int(ratings_from_thresholds(v, chain)[0])}
             rows.append(row)
     return pd.DataFrame(rows)
