@@ -104,9 +104,11 @@ learning:
   candidates_dir: data/candidates   # the ToolWeb clouds' candidates: the chain's thresholds
   out_dir: data/learning
   models_dir: models
-  first_size: 5000
-  first_fit_size: 2000   # the first task function's fit (seeded subsample): it only rates the pool
-  balanced_size: 5000
+  first_size: 3000
+  balanced_size: 3000
+  # Every task function (the first, the model's, the validate stage's folds) is fitted on a seeded
+  # subsample of this many p-tools: ToolWeb's own and the simulated augmented ones.
+  fit_size: 2000
   tolerance: 0.05
   threshold_steps: 100
   # 1 trial per augmented p-tool (the ToolWeb p-tools keep the simulate stage's 3): 10 000 distinct
@@ -129,7 +131,6 @@ validate:
   candidates_dir: data/candidates
   tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
   folds: 5
-  max_train: 2000            # training p-tools per fold's task function (seeded subsample)
   scw_ideal_tools: 15
   scw_nu: 0.2
   random_draws: 10000

@@ -96,7 +96,7 @@ learning:
   out_dir: data/learning
   models_dir: models
   first_size: 1000
-  first_fit_size: 1000
+  fit_size: 1000
   balanced_size: 1000
   tolerance: 0.05
   threshold_steps: 100

@@ -43,12 +43,13 @@ def predictions(gp, table: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
     return gp.predict(table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64), return_std=True)
 
 
-def fold_ratings(task, data, fold_of, fold, cands, p, gp_params, steps) -> pd.DataFrame:
+def fold_ratings(task, data, fold_of, fold, cands, fit_size, seed, gp_params,
+                 steps) -> pd.DataFrame:
     """Every variant's rating of the held-out tools of one fold (one row per tool)."""
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of.get(t, -1) != fold}
     cal, constant = fold_baselines(task, best_values(data.ptools), data.labels, train, steps)
-    gp, _ = fit_fold_gp(data, train, p.max_train, p.seed, gp_params)
+    gp, _ = fit_fold_gp(data, train, fit_size, seed, gp_params)
     pred = {t: predictions(gp, table) for t, table in cands.groupby("cloud") if t in labels.index}
     low, high = task_module(task).SCORE_RANGE
     means = {False: {t: m for t, (m, _) in pred.items()},
@@ -108,8 +109,8 @@ def main():
         for floor in args.floors:
             gp_params = dict(learning.gp) | {"length_scale_bounds": (floor, 1e5)}
             for fold in range(p.folds):
-                rows.append(fold_ratings(task, data, fold_of, fold, cands, p, gp_params,
-                                         learning.threshold_steps).assign(floor=floor))
+                rows.append(fold_ratings(task, data, fold_of, fold, cands, learning.fit_size,
+                                         p.seed, gp_params, learning.threshold_steps).assign(floor=floor))
                 print(task, floor, fold, flush=True)
     table = summary(pd.concat(rows, ignore_index=True))
     table.to_csv(args.out)

@@ -94,7 +94,7 @@ learning:
   out_dir: data/learning
   models_dir: models
   first_size: 32
-  first_fit_size: 16
+  fit_size: 200
   balanced_size: 24
   tolerance: 0.05
   threshold_steps: 100
@@ -116,7 +116,6 @@ validate:
   candidates_dir: data/candidates
   tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
   folds: 3
-  max_train: 200            # training p-tools per fold's task function (seeded subsample)
   scw_ideal_tools: 15
   scw_nu: 0.2
   random_draws: 2000

@@ -45,9 +45,9 @@ def test_fold_task_function_learns_only_from_training_tools():
     aug = random_ptools(4, rng).assign(value=10.0, cloud_a=["a_1", "a_1", "b_1", "a_1"],
                                        cloud_b=["a_1", "b_1", "b_1", "a_1"])
     data = FoldData(own, aug, pd.DataFrame({"tool": ["a_1", "b_1"], "rating": [1, 4]}))
-    _, n = fit_fold_gp(data, {"a_1"}, max_train=100, seed=0, gp_params={"optimize": False})
+    _, n = fit_fold_gp(data, {"a_1"}, fit_size=100, seed=0, gp_params={"optimize": False})
     assert n == 3 + 2          # a_1's own p-tools and the two samples whose parents are both a_1
-    _, n = fit_fold_gp(data, {"a_1"}, max_train=4, seed=0, gp_params={"optimize": False})
+    _, n = fit_fold_gp(data, {"a_1"}, fit_size=4, seed=0, gp_params={"optimize": False})
     assert n == 4
 
 

@@ -3,7 +3,8 @@
 Test tools are assessed as a robot would meet them: from the scan alone (the authors'
 segmentation in the PLY is ignored unless ``use_given_segments``), with their labelled mass.
 ScW is trained and calibrated on ToolWeb only, from the authors' segments; on test tools it
-gets the best automatic segmentation, as the original gets CPC segments.
+gets the best automatic segmentation (the one our candidates come from, so each scan is
+segmented once), as the original gets CPC segments.
 """
 import hashlib
 from concurrent.futures import ProcessPoolExecutor
@@ -18,7 +19,6 @@ from ptool.errors import PtoolError
 from ptool.io import Cloud, load_cloud
 from ptool.learning.model_files import load_task_model
 from ptool.assessment.scw import ScW, tool_descriptors
-from ptool.geometry.segmentation import segment_cloud
 
 POSE_COLUMNS = ("grasp_center_m", "grasp_axis", "action_center_m", "action_direction",
                 "quaternion_xyzw")
@@ -43,26 +43,13 @@ def constant_ratings(toolweb_labels: pd.DataFrame) -> dict[str, int]:
             for task, group in toolweb_labels.groupby("task")}
 
 
-def scw_descriptors(cloud, segments=None, seed: int = 0, name: str = "cloud") -> np.ndarray:
-    """ScW descriptors of a cloud: its given segments, else its best automatic segmentation."""
-    points, _ = clean_points(cloud.points, name)
+def scw_descriptors(cloud, segments, seed: int = 0, name: str = "cloud") -> np.ndarray:
+    """ScW descriptors of a cloud from point labels ``segments`` (n_points,): its given segments,
+    or the automatic segmentation its candidates were extracted from (`Candidates.labelings`)."""
     if segments is None:
-        segments = segment_cloud(points, cloud.normals, seed=seed)[0].labels
+        raise PtoolError(f"{name}: ScW needs the cloud's segments (point labels); it has none")
+    points, _ = clean_points(cloud.points, name)
     return tool_descriptors(points, np.asarray(segments), normals=cloud.normals, seed=seed)
-
-
-def describe_test_tools(index: pd.DataFrame, seed: int) -> tuple[dict, list[str]]:
-    """ScW descriptors of every test tool keyed (dataset, tool), and the errors of the tools
-    that could not be described (ScW rates those 1, as ours)."""
-    descriptors, errors, done = {}, [], {}
-    for key, r in zip(content_keys(index), index.itertuples()):
-        try:
-            if key not in done:
-                done[key] = scw_descriptors(load_cloud(r.path), None, seed, r.tool)
-            descriptors[r.dataset, r.tool] = done[key]
-        except PtoolError as exc:
-            errors.append(f"{r.dataset}/{r.tool}: {exc}")
-    return descriptors, errors
 
 
 def train_scw(descriptors: dict[str, np.ndarray], labels: pd.DataFrame, n_ideal: int,
@@ -80,19 +67,26 @@ def train_scw(descriptors: dict[str, np.ndarray], labels: pd.DataFrame, n_ideal:
     return model, cal.thresholds
 
 
-def _assess_one(item: tuple) -> list[dict]:
-    """Our rating and pose for every task of one test tool (runs in a worker process). A tool
-    whose cloud cannot be assessed is rated 1 for every task; a task whose choice fails is rated
-    1 alone, with its error, and leaves the other tasks' ratings as they are."""
+def _assess_one(item: tuple) -> tuple[list[dict], np.ndarray | None, str]:
+    """Our rating and pose for every task of one test tool, and its ScW descriptors from the
+    segmentation its candidates came from (runs in a worker process). A tool whose cloud cannot
+    be assessed is rated 1 for every task; a task whose choice fails is rated 1 alone, with its
+    error, and leaves the other tasks' ratings as they are. Returns (rows, descriptors or None,
+    the reason ScW could not describe it)."""
     dataset, tool, path, mass_kg, tasks, models_dir, use_given, seed = item
     try:
         cloud = load_cloud(path)
         segments = cloud.segments if use_given else None
         models = {task: load_task_model(task, models_dir) for task in tasks}
-        cands = candidates(Cloud(cloud.points, cloud.normals), mass_kg, segments, seed, name=tool)
+        scan = Cloud(cloud.points, cloud.normals)
+        cands = candidates(scan, mass_kg, segments, seed, name=tool)
     except PtoolError as exc:
-        return [{"dataset": dataset, "tool": tool, "task": t, "ours": 1, "error": str(exc)}
-                for t in tasks]
+        return ([{"dataset": dataset, "tool": tool, "task": t, "ours": 1, "error": str(exc)}
+                 for t in tasks], None, str(exc))
+    try:
+        descriptors, scw_error = scw_descriptors(scan, cands.labelings[0], seed, tool), ""
+    except PtoolError as exc:
+        descriptors, scw_error = None, str(exc)
     shown = display_indices(len(cloud))
     rows = []
     for task in tasks:
@@ -109,15 +103,17 @@ def _assess_one(item: tuple) -> list[dict]:
                      "grasp_points": len(a.grasp_indices), "action_points": len(a.action_indices),
                      **{c: d[c] for c in POSE_COLUMNS}, "parts_shown": parts.tolist(),
                      "error": ""})
-    return rows
+    return rows, descriptors, scw_error
 
 
 def assess_test_tools(index: pd.DataFrame, tasks: tuple, models_dir, use_given_segments: bool,
-                      seed: int, workers: int = 2) -> pd.DataFrame:
-    """Our predictions for every test tool: ``index`` rows of dataset, tool, path, mass_kg.
+                      seed: int, workers: int = 2) -> tuple[pd.DataFrame, dict, list[str]]:
+    """Our predictions for every test tool (``index`` rows of dataset, tool, path, mass_kg) and
+    its ScW descriptors, from one segmentation of each distinct cloud.
 
     A tool that cannot be assessed gets rating 1 (the robot would not pick it) and its error;
-    missing or broken models stop the run first.
+    missing or broken models stop the run first. Returns (predictions, descriptors keyed
+    (dataset, tool), "dataset/tool: reason" of the tools ScW could not describe).
     """
     for task in tasks:
         load_task_model(task, models_dir)
@@ -131,9 +127,15 @@ def assess_test_tools(index: pd.DataFrame, tasks: tuple, models_dir, use_given_s
     else:
         results = [_assess_one(item) for item in items]
     by_key = dict(zip(first, results))
-    rows = [row | {"dataset": r.dataset, "tool": r.tool}
-            for key, r in zip(keys, index.itertuples()) for row in by_key[key]]
-    return pd.DataFrame(rows)
+    rows, descriptors, errors = [], {}, []
+    for key, r in zip(keys, index.itertuples()):
+        tool_rows, desc, error = by_key[key]
+        rows += [row | {"dataset": r.dataset, "tool": r.tool} for row in tool_rows]
+        if desc is None:
+            errors.append(f"{r.dataset}/{r.tool}: {error}")
+        else:
+            descriptors[r.dataset, r.tool] = desc
+    return pd.DataFrame(rows), descriptors, errors
 
 
 def scw_ratings(index: pd.DataFrame, test_descriptors: dict, models: dict[str, tuple]) -> pd.DataFrame:

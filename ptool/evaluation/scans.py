@@ -2,7 +2,7 @@
 
 Each cloud is read as a test scan would be (points and normals; its given segments ignored)
 and its candidate p-tools are extracted by `assess.candidates`; the ScW descriptors come from
-its best automatic segmentation. The candidates stage computes them once: the learning stage
+the best automatic segmentation those candidates were extracted from (segmenting once). The candidates stage computes them once: the learning stage
 calibrates the thresholds on the task function's chosen candidate of each labelled tool, and the
 validate stage rates the held-out tools from them.
 
@@ -30,8 +30,8 @@ def _scan_inputs(item: tuple) -> tuple:
     try:
         cloud = load_cloud(path)
         scan = Cloud(cloud.points, cloud.normals)          # its given segments are ignored
-        return (tool, candidates(scan, mass_kg, None, seed, name=tool).table,
-                scw_descriptors(scan, None, seed, tool), "")
+        found = candidates(scan, mass_kg, None, seed, name=tool)
+        return tool, found.table, scw_descriptors(scan, found.labelings[0], seed, tool), ""
     except PtoolError as exc:
         return tool, None, None, str(exc)
 

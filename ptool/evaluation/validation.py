@@ -33,7 +33,7 @@ from ptool.learning.calibration import (calibrate_thresholds, metric1, random_ba
                                         ratings_from_thresholds)
 from ptool.learning.gp import TaskFunction
 from ptool.learning.stage import (KINDS, chain_calibration, chosen_values, ptool_keys,
-                                  training_values)
+                                  training_rows, training_values)
 
 METHODS = ("ours", "scw", "constant", "physics", "gp_toolweb", "sim_thresholds")
 VALUES = {"physics": "physics_value", "gp_toolweb": "gp_toolweb_value", "ours": "value"}
@@ -132,17 +132,14 @@ def fold_baselines(task: str, by_tool: dict[str, np.ndarray], labels: pd.DataFra
     return cal, constant_ratings(labels[labels.tool.isin(train)].assign(task=task))[task]
 
 
-def fit_fold_gp(data: FoldData, train: set[str], max_train: int, seed: int,
+def fit_fold_gp(data: FoldData, train: set[str], fit_size: int, seed: int,
                 gp_params: dict) -> tuple[TaskFunction, int]:
     """The task function of one fold and the number of p-tools it learnt from: training tools'
     p-tools and the augmented p-tools both of whose parents are training tools, at most
-    ``max_train`` of them (seeded subsample)."""
+    ``fit_size`` of them (`training_rows`, the learning stage's recipe)."""
     own = data.ptools[data.ptools.cloud.isin(train)]
     aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
-    rows = pd.concat([own[list(VECTOR_NAMES) + ["value"]], aug[list(VECTOR_NAMES) + ["value"]]],
-                     ignore_index=True)
-    if len(rows) > max_train:
-        rows = rows.sample(max_train, random_state=seed).sort_index()
+    rows = training_rows(own, aug, fit_size, seed)
     X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     return TaskFunction(random_state=seed, **gp_params).fit(X, training_values(rows)), len(rows)
 
@@ -154,7 +151,7 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
 
     ``scans`` and ``scw_test`` are every tool's candidates and ScW descriptors as a test scan's
     (`ptool.evaluation.scans`), ``scw_train`` its ScW descriptors from its given segments;
-    ``settings`` holds threshold_steps, max_train, seed, gp (TaskFunction parameters),
+    ``settings`` holds threshold_steps, fit_size, seed, gp (TaskFunction parameters),
     scw_ideal_tools and scw_nu.
     """
     labels = data.labels.set_index("tool")["rating"]
@@ -163,7 +160,7 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
     train_labels = data.labels[data.labels.tool.isin(train)]
     by_tool = best_values(data.ptools)
     cal, constant = fold_baselines(task, by_tool, data.labels, train, settings["threshold_steps"])
-    gp, n_train = fit_fold_gp(data, train, settings["max_train"], settings["seed"], settings["gp"])
+    gp, n_train = fit_fold_gp(data, train, settings["fit_size"], settings["seed"], settings["gp"])
     try:
         scw = train_scw({t: scw_train[t] for t in train if t in scw_train}, train_labels,
                         settings["scw_ideal_tools"], settings["scw_nu"])

@@ -85,6 +85,19 @@ def fit_task_function(table: pd.DataFrame, sim: pd.DataFrame, **gp_params) -> Ta
     return TaskFunction(**gp_params).fit(X, training_values(sim.loc[table.index]))
 
 
+def training_rows(own: pd.DataFrame, augmented: pd.DataFrame, size: int, seed: int) -> pd.DataFrame:
+    """What a task function learns from: ToolWeb p-tools (``own``) and simulated augmented
+    p-tools, each table with the part kinds, the 21 `VECTOR_NAMES` and ``value`` (NaN: every
+    run failed); a
+    seeded subsample of at most ``size`` rows. The learning stage's model and the validate
+    stage's fold models are fitted on the same recipe, so the chain validated is the one shipped."""
+    columns = KINDS + list(VECTOR_NAMES) + ["value"]
+    rows = pd.concat([own[columns], augmented[columns]], ignore_index=True)
+    if len(rows) > size:
+        rows = rows.sample(size, random_state=seed).sort_index()
+    return rows
+
+
 def balanced_set(first: pd.DataFrame, first_sim: pd.DataFrame, pool: pd.DataFrame,
                  model: TaskFunction, thresholds, target: int,
                  seed: int) -> tuple[pd.DataFrame, np.ndarray]:
