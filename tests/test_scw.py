@@ -1,5 +1,6 @@
 """ScW baseline: signatures separate convex from concave parts; the SVM prefers ideal shapes."""
 import numpy as np
+import pytest
 from numpy.testing import assert_allclose
 
 from ptool.assessment.scw import BINS, ScW, part_signature, tool_descriptors
@@ -47,3 +48,16 @@ def test_svm_scores_ideal_shapes_above_others():
     blob, bn = sphere(800, 60)
     far = model.score(tool_descriptors(blob, np.repeat([0, 1], 400), -bn, seed=60))
     assert close > far
+
+
+def test_scw_descriptors_need_segments_and_match_the_tool_descriptors():
+    from ptool.errors import PtoolError
+    from ptool.evaluation.rating import scw_descriptors
+    from ptool.io import Cloud
+
+    points, normals, segments = two_part_tool(0.03, 0)
+    cloud = Cloud(points, normals)
+    assert_allclose(scw_descriptors(cloud, segments, seed=0),
+                    tool_descriptors(points, segments, normals=normals, seed=0))
+    with pytest.raises(PtoolError, match="segments"):
+        scw_descriptors(cloud, None, name="scan")

@@ -6,6 +6,7 @@ import pytest
 from ptool.data.labels import category
 from ptool.evaluation.validation import FoldData, fit_fold_gp, fold_metrics, grouped_folds, training_runs
 from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
+from ptool.learning.stage import KINDS, training_rows
 
 TOOLS = [f"{c}_{i}_3dwh" for c, n in (("bottle", 5), ("hammer", 3), ("mug", 4), ("spoon", 2),
                                       ("knife", 6), ("pen", 1)) for i in range(n)]
@@ -133,3 +134,15 @@ def test_physics_ceiling_rates_held_out_tools_by_the_training_folds_thresholds()
     assert len(rows) == 6 and set(rows.fold) == {0, 1}
     assert rows.set_index("tool").physics_value["c_2"] == pytest.approx(2.2)
     assert list(rows.physics) == list(rows.truth)           # the values separate the labels
+
+
+def test_training_rows_pool_toolweb_and_augmented_ptools_and_subsample_by_seed():
+    rng = np.random.default_rng(2)
+    own = random_ptools(5, rng).assign(cloud="a_1", value=[1.0, np.nan, 3.0, 4.0, 5.0])
+    aug = random_ptools(7, rng).assign(value=10.0, parent_a=0, parent_b=1)
+    rows = training_rows(own, aug, size=100, seed=0)
+    assert len(rows) == 12 and list(rows.columns) == KINDS + list(VECTOR_NAMES) + ["value"]
+    assert rows.value.isna().sum() == 1            # a failed p-tool stays failed: training_values decides
+    small = training_rows(own, aug, size=6, seed=0)
+    assert len(small) == 6 and small.equals(training_rows(own, aug, size=6, seed=0))
+    assert not small.equals(training_rows(own, aug, size=6, seed=1))
