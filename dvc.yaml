@@ -347,6 +347,7 @@ stages:
       - data/raw
       - data/testsets
       - data/labels
+      - data/candidates/scw_auto.npz
       - models
       - ptool/__init__.py
       - ptool/assessment
@@ -362,6 +363,7 @@ stages:
       - ptool/learning/model_files.py
       - ptool/paths.py
       - ptool/pipeline
+      - ptool/progress.py
       - ptool/reporting/__init__.py
       - ptool/reporting/evaluation_figures.py
       - ptool/reporting/index_page.py

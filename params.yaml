@@ -140,6 +140,7 @@ evaluate:
   testsets: [toolartec, smallartec, toolkinect]
   testsets_dir: data/testsets
   models_dir: models
+  candidates_dir: data/candidates   # ScW's descriptors of the ToolWeb clouds without segments
   tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
   use_given_segments: false
   scw_ideal_tools: 15

@@ -125,6 +125,7 @@ evaluate:
   testsets: [toolartec, smallartec, toolkinect]
   testsets_dir: data/testsets
   models_dir: models
+  candidates_dir: data/candidates
   tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
   use_given_segments: false
   scw_ideal_tools: 15
