@@ -348,6 +348,7 @@ stages:
       - data/testsets
       - data/labels
       - data/candidates/scw_auto.npz
+      - data/candidates/toolweb.parquet   # load_scans reads both
       - models
       - ptool/__init__.py
       - ptool/assessment

@@ -106,8 +106,9 @@ learning:
   models_dir: models
   first_size: 3000
   balanced_size: 3000
-  # Every task function (the first, the model's, the validate stage's folds) is fitted on a seeded
-  # subsample of this many p-tools: ToolWeb's own and the simulated augmented ones.
+  # Every task function is fitted on a seeded subsample of this many p-tools: the first on its
+  # first set; the model and the validate stage's folds on ToolWeb's own and the simulated
+  # augmented ones.
   fit_size: 2000
   tolerance: 0.05
   threshold_steps: 100

@@ -28,7 +28,7 @@ import pandas as pd
 from ptool.evaluation.scans import load_scans
 from ptool.data.labels import load_labels
 from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, fold_baselines,
-                                         grouped_folds, learning_runs, training_runs)
+                                         gp_tools, grouped_folds, learning_runs, training_runs)
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
 from ptool.pipeline.params import load_params
@@ -49,7 +49,8 @@ def fold_ratings(task, data, fold_of, fold, cands, fit_size, seed, gp_params,
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of.get(t, -1) != fold}
     cal, constant = fold_baselines(task, best_values(data.ptools), data.labels, train, steps)
-    gp, _ = fit_fold_gp(data, train, fit_size, seed, gp_params)
+    test = [t for t in labels.index if fold_of.get(t) == fold]
+    gp, _ = fit_fold_gp(data, gp_tools(data, test), fit_size, seed, gp_params)
     pred = {t: predictions(gp, table) for t, table in cands.groupby("cloud") if t in labels.index}
     low, high = task_module(task).SCORE_RANGE
     means = {False: {t: m for t, (m, _) in pred.items()},
@@ -109,8 +110,9 @@ def main():
         for floor in args.floors:
             gp_params = dict(learning.gp) | {"length_scale_bounds": (floor, 1e5)}
             for fold in range(p.folds):
-                rows.append(fold_ratings(task, data, fold_of, fold, cands, learning.fit_size,
-                                         p.seed, gp_params, learning.threshold_steps).assign(floor=floor))
+                ratings = fold_ratings(task, data, fold_of, fold, cands, learning.fit_size,
+                                       p.seed, gp_params, learning.threshold_steps)
+                rows.append(ratings.assign(floor=floor))
                 print(task, floor, fold, flush=True)
     table = summary(pd.concat(rows, ignore_index=True))
     table.to_csv(args.out)

@@ -4,7 +4,8 @@ import pandas as pd
 import pytest
 
 from ptool.data.labels import category
-from ptool.evaluation.validation import FoldData, fit_fold_gp, fold_metrics, grouped_folds, training_runs
+from ptool.evaluation.validation import (FoldData, fit_fold_gp, fold_metrics, gp_tools, grouped_folds,
+                                         training_runs)
 from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
 from ptool.learning.stage import KINDS, training_rows
 
@@ -146,3 +147,10 @@ def test_training_rows_pool_toolweb_and_augmented_ptools_and_subsample_by_seed()
     small = training_rows(own, aug, size=6, seed=0)
     assert len(small) == 6 and small.equals(training_rows(own, aug, size=6, seed=0))
     assert not small.equals(training_rows(own, aug, size=6, seed=1))
+
+
+def test_a_folds_task_function_learns_unlabelled_clouds_outside_the_held_out_categories():
+    rng = np.random.default_rng(3)
+    own = random_ptools(4, rng).assign(cloud=["spoon_1", "spoon_2", "knife_1", "knife_2"], value=1.0)
+    data = FoldData(own, own.iloc[:0], pd.DataFrame({"tool": ["spoon_1", "knife_1"], "rating": [2, 3]}))
+    assert gp_tools(data, ["knife_1"]) == {"spoon_1", "spoon_2"}     # spoon_2 has no label

@@ -2,9 +2,10 @@
 
 Test tools are assessed as a robot would meet them: from the scan alone (the authors'
 segmentation in the PLY is ignored unless ``use_given_segments``), with their labelled mass.
-ScW is trained and calibrated on ToolWeb only, from the authors' segments; on test tools it
-gets the best automatic segmentation (the one our candidates come from, so each scan is
-segmented once), as the original gets CPC segments.
+ScW is trained and calibrated on ToolWeb only, from the authors' segments (a cloud that has
+none: its automatic segmentation); on a test tool it gets the segmentation our candidates came
+from, so each scan is segmented once: the best automatic one, as the original gets CPC
+segments (the given segments with ``use_given_segments``).
 """
 import hashlib
 from concurrent.futures import ProcessPoolExecutor

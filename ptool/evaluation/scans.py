@@ -2,9 +2,10 @@
 
 Each cloud is read as a test scan would be (points and normals; its given segments ignored)
 and its candidate p-tools are extracted by `assess.candidates`; the ScW descriptors come from
-the best automatic segmentation those candidates were extracted from (segmenting once). The candidates stage computes them once: the learning stage
-calibrates the thresholds on the task function's chosen candidate of each labelled tool, and the
-validate stage rates the held-out tools from them.
+the best automatic segmentation those candidates were extracted from (one segmentation per
+cloud). The candidates stage computes them once: the learning stage calibrates the thresholds
+on the task function's chosen candidate of each labelled tool, and the validate stage rates the
+held-out tools from them.
 
 On disk (``data/candidates``): ``toolweb.parquet``, every tool's candidate table
 (`extraction.TABLE_COLUMNS` + ``labeling``; ``cloud`` is the tool), ``scw_auto.npz``, one array

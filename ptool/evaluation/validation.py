@@ -5,7 +5,11 @@ In each fold, everything that learns sees the training folds alone: the task fun
 training tools' own p-tools and the augmented p-tools both of whose parents come from training
 tools, as the learning stage simulated them), its thresholds (each training tool's chosen value
 from its automatic candidates against its label, as the learning stage calibrates them), the
-constant rating and ScW (the authors' segments of the training tools). A held-out tool is then
+constant rating and ScW (the authors' segments of the training tools; a cloud without them:
+its automatic segmentation). The fold's task function follows the learning stage's recipe
+(`training_rows`) over every cloud outside the held-out categories, the ones without the
+task's label included (10 for hammering), as the shipped model learns from them. A held-out
+tool is then
 rated as a test scan is: from its cloud alone (automatic segmentation and candidates, its given
 segments ignored, `ptool.evaluation.scans`) and its mass.
 
@@ -144,13 +148,21 @@ def fit_fold_gp(data: FoldData, train: set[str], fit_size: int, seed: int,
     return TaskFunction(random_state=seed, **gp_params).fit(X, training_values(rows)), len(rows)
 
 
+def gp_tools(data: FoldData, held_out: list[str]) -> set[str]:
+    """The clouds a fold's task function learns from: every cloud outside the held-out tools'
+    categories, those without the task's label included (the shipped model learns from them)."""
+    categories = {category(t) for t in held_out}
+    return {c for c in data.ptools.cloud.unique() if category(c) not in categories}
+
+
 def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
               scans: pd.DataFrame, scw_train: dict, scw_test: dict,
               settings: dict) -> pd.DataFrame:
     """Every method's rating of the held-out tools of one fold: one row per tool.
 
     ``scans`` and ``scw_test`` are every tool's candidates and ScW descriptors as a test scan's
-    (`ptool.evaluation.scans`), ``scw_train`` its ScW descriptors from its given segments;
+    (`ptool.evaluation.scans`), ``scw_train`` its ScW descriptors from its given segments (or
+    its automatic ones where it has none);
     ``settings`` holds threshold_steps, fit_size, seed, gp (TaskFunction parameters),
     scw_ideal_tools and scw_nu.
     """
@@ -160,7 +172,8 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
     train_labels = data.labels[data.labels.tool.isin(train)]
     by_tool = best_values(data.ptools)
     cal, constant = fold_baselines(task, by_tool, data.labels, train, settings["threshold_steps"])
-    gp, n_train = fit_fold_gp(data, train, settings["fit_size"], settings["seed"], settings["gp"])
+    gp, n_train = fit_fold_gp(data, gp_tools(data, test), settings["fit_size"], settings["seed"],
+                              settings["gp"])
     try:
         scw = train_scw({t: scw_train[t] for t in train if t in scw_train}, train_labels,
                         settings["scw_ideal_tools"], settings["scw_nu"])
