@@ -65,3 +65,17 @@ def test_failing_notebook_raises_and_keeps_the_executed_copy(tmp_path):
     with pytest.raises(PtoolError, match="notebook tiny failed"):
         run_notebook("tiny", {"n": "'three'"}, root=root)
     assert (root / "reports/notebooks/tiny.ipynb").is_file()
+
+
+def test_a_print_cut_into_several_stream_messages_is_one_output():
+    from nbformat.v4 import new_code_cell, new_notebook, new_output
+
+    from ptool.pipeline.runner import strip_volatile
+
+    cell = new_code_cell("print(x)", outputs=[new_output("stream", name="stdout", text="a long line"),
+                                              new_output("stream", name="stdout", text="\n"),
+                                              new_output("stream", name="stderr", text="warn\n"),
+                                              new_output("stream", name="stdout", text="next\n")])
+    outputs = strip_volatile(new_notebook(cells=[cell])).cells[0].outputs
+    assert [(o.name, o.text) for o in outputs] == [("stdout", "a long line\n"), ("stderr", "warn\n"),
+                                                   ("stdout", "next\n")]

@@ -172,7 +172,7 @@ def test_one_failed_task_keeps_the_others_ratings(tmp_path, models, monkeypatch)
     path = tmp_path / "sheet.ply"
     save_ply(Cloud(sheet(120)), path)
     item = ("set", "sheet", str(path), 0.1, TASKS, str(models), False, 0)
-    good = {r["task"]: r for r in predict._assess_one(item)}
+    good = {r["task"]: r for r in predict._assess_one(item)[0]}
     real_choose = predict.choose
 
     def choose(cands, model):
@@ -181,10 +181,12 @@ def test_one_failed_task_keeps_the_others_ratings(tmp_path, models, monkeypatch)
         return real_choose(cands, model)
 
     monkeypatch.setattr(predict, "choose", choose)
-    rows = {r["task"]: r for r in predict._assess_one(item)}
+    rows = {r["task"]: r for r in predict._assess_one(item)[0]}
     assert rows["rolling_dough"]["ours"] == 1 and "no p-tool" in rows["rolling_dough"]["error"]
     for task in set(TASKS) - {"rolling_dough"}:
         assert rows[task]["ours"] == good[task]["ours"] and rows[task]["error"] == ""
+    rows, descriptors, error = predict._assess_one(item)
+    assert descriptors is not None and error == ""     # ScW still gets the tool's descriptors
 
 
 def test_chunk_digest_covers_worlds_aggregation_tasks_and_pybullet(monkeypatch):

@@ -75,14 +75,31 @@ def run_notebook(name: str, parameters: dict | None = None, root: Path | None = 
 
 
 def strip_volatile(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
-    """Drop run-dependent metadata; give cells stable ids (``cell-<index>``)."""
+    """Drop run-dependent metadata; give cells stable ids (``cell-<index>``); merge each cell's
+    consecutive outputs to one stream (where the kernel cuts a print into messages depends on
+    timing)."""
     nb.metadata.pop("papermill", None)
     nb.metadata.pop("widgets", None)
     for index, cell in enumerate(nb.cells):
         cell["id"] = f"cell-{index}"
         for key in VOLATILE_CELL_KEYS:
             cell.metadata.pop(key, None)
+        if "outputs" in cell:
+            cell["outputs"] = merged_streams(cell["outputs"])
     return nb
+
+
+def merged_streams(outputs: list) -> list:
+    """``outputs`` with each run of consecutive outputs to the same stream joined into one."""
+    merged = []
+    for out in outputs:
+        last = merged[-1] if merged else None
+        if (out.get("output_type") == "stream" and last is not None
+                and last.get("output_type") == "stream" and last.get("name") == out.get("name")):
+            last["text"] += out["text"]
+        else:
+            merged.append(out)
+    return merged
 
 
 def export_html(nb: nbformat.NotebookNode) -> str:
