@@ -9,9 +9,8 @@ constant rating and ScW (the authors' segments of the training tools; a cloud wi
 its automatic segmentation). The fold's task function follows the learning stage's recipe
 (`training_rows`) over every cloud outside the held-out categories, the ones without the
 task's label included (10 for hammering), as the shipped model learns from them. A held-out
-tool is then
-rated as a test scan is: from its cloud alone (automatic segmentation and candidates, its given
-segments ignored, `ptool.evaluation.scans`) and its mass.
+tool is then rated as a test scan is: from its cloud alone (automatic segmentation and
+candidates, its given segments ignored, `ptool.evaluation.scans`) and its mass.
 
 Besides Metric 1 of every method, a signal budget says where a loss happens, each against the
 labels: (a) ``physics``: the tool's best simulated value over its own ToolWeb p-tools, through
@@ -138,9 +137,9 @@ def fold_baselines(task: str, by_tool: dict[str, np.ndarray], labels: pd.DataFra
 
 def fit_fold_gp(data: FoldData, train: set[str], fit_size: int, seed: int,
                 gp_params: dict) -> tuple[TaskFunction, int]:
-    """The task function of one fold and the number of p-tools it learnt from: training tools'
-    p-tools and the augmented p-tools both of whose parents are training tools, at most
-    ``fit_size`` of them (`training_rows`, the learning stage's recipe)."""
+    """The task function of one fold and the number of p-tools it learnt from: the p-tools of
+    the clouds in ``train`` (`gp_tools`) and the augmented p-tools both of whose parents are in
+    it, at most ``fit_size`` of them (`training_rows`, the learning stage's recipe)."""
     own = data.ptools[data.ptools.cloud.isin(train)]
     aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
     rows = training_rows(own, aug, fit_size, seed)

@@ -88,9 +88,8 @@ def fit_task_function(table: pd.DataFrame, sim: pd.DataFrame, **gp_params) -> Ta
 def training_rows(own: pd.DataFrame, augmented: pd.DataFrame, size: int, seed: int) -> pd.DataFrame:
     """What a task function learns from: ToolWeb p-tools (``own``) and simulated augmented
     p-tools, each table with the part kinds, the 21 `VECTOR_NAMES` and ``value`` (NaN: every
-    run failed); a
-    seeded subsample of at most ``size`` rows. The learning stage's model and the validate
-    stage's fold models are fitted on the same recipe, so the chain validated is the one shipped."""
+    run failed); a seeded subsample of at most ``size`` rows. The learning stage's model and the
+    validate stage's fold models are fitted on it, so the chain validated is the one shipped."""
     columns = KINDS + list(VECTOR_NAMES) + ["value"]
     rows = pd.concat([own[columns], augmented[columns]], ignore_index=True)
     if len(rows) > size:
