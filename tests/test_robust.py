@@ -206,6 +206,14 @@ def test_chunk_digest_covers_worlds_aggregation_tasks_and_pybullet(monkeypatch):
     assert batch.code_fingerprint() != before
 
 
+def test_a_tasks_chunk_digest_leaves_out_the_other_worlds():
+    root = Path(batch.__file__).parents[1]
+    names = {p.relative_to(root).as_posix() for p in batch.simulation_sources("hammering_nail")}
+    assert {"sim/hammering.py", "sim/world.py", "sim/batch.py", "sim/placement.py"} <= names
+    assert not names & {"sim/lifting.py", "sim/rolling.py", "sim/cutting.py", "sim/scooping.py"}
+    assert batch.code_fingerprint("hammering_nail") != batch.code_fingerprint("lifting_pancake")
+
+
 def test_task_function_factor_is_cached_and_a_bad_cache_recomputed(tmp_path, monkeypatch):
     from ptool.learning import gp as gp_module
 

@@ -35,7 +35,7 @@ from ptool.geometry.superquadric import KINDS
 from ptool.io import atomic_write
 from ptool.sim.run import DEFAULT_TRIALS, simulate_run
 from ptool.sources import module_sources
-from ptool.tasks import check_task
+from ptool.tasks import REGISTRY, check_task, get_task
 
 KIND_COLUMNS = ("grasp_kind", "action_kind")
 
@@ -127,26 +127,31 @@ def _write_atomic(df: pd.DataFrame, path: Path) -> None:
         df.to_parquet(tmp, index=False)
 
 
-def simulation_sources() -> list[Path]:
+def simulation_sources(task: str | None = None) -> list[Path]:
     """The source files of this module, of the task worlds, and of every ptool module they
     import, directly or not (the physics, the p-tool geometry, the task registry, and the
-    aggregation here)."""
-    return sorted(module_sources({__name__}).values())
+    aggregation here). With ``task``, the other tasks' world modules are left out, so that
+    changing one world leaves the other tasks' runs valid."""
+    sources = module_sources({__name__})
+    if task is not None:
+        others = {t.world for t in REGISTRY.values()} - {get_task(task).world}
+        sources = {name: path for name, path in sources.items() if name not in others}
+    return sorted(sources.values())
 
 
-def code_fingerprint() -> str:
-    """sha256 of every source file a run depends on (`simulation_sources`) and of the pybullet
-    version: changed physics, aggregation or engine, stale chunks."""
+def code_fingerprint(task: str | None = None) -> str:
+    """sha256 of every source file a run of ``task`` depends on (`simulation_sources`) and of
+    the pybullet version: changed physics, aggregation or engine, stale chunks."""
     from importlib.metadata import version
 
     h = hashlib.sha256(f"pybullet {version('pybullet')}".encode())
-    for path in simulation_sources():
+    for path in simulation_sources(task):
         h.update(hashlib.sha256(path.read_bytes()).digest())
     return h.hexdigest()
 
 
 def _digest(table: pd.DataFrame, task, trials, seed, chunk_size) -> str:
-    h = hashlib.sha256(code_fingerprint().encode())
+    h = hashlib.sha256(code_fingerprint(task).encode())
     h.update(np.ascontiguousarray(table[list(VECTOR_NAMES)].to_numpy()).tobytes())
     h.update("|".join(table["grasp_kind"]).encode())
     h.update("|".join(table["action_kind"]).encode())
