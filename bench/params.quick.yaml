@@ -58,6 +58,8 @@ simulate:
   seed: 0
   on_invalid: fail
   scenes: 3
+  toolweb_dir: data/raw/toolweb   # people's ratings: ToolWeb's own files ...
+  labels_dir: data/labels          # ... and our hand labels (the agreement figure)
 
 testsets:
   raw_dir: data/raw
@@ -89,30 +91,59 @@ augment:
   close_factor: 1.0
   seed: 0
 
+candidates:
+  # Every labelled ToolWeb cloud assessed as a test scan (given segments ignored): the learning
+  # stage calibrates its thresholds on the chosen candidates, the validate stage rates from them.
+  raw_dir: data/raw
+  out_dir: data/candidates
+  workers: 2
+  seed: 0
+
 learning:
   ptools: data/ptools/toolweb.parquet
   toolweb_sim_dir: data/sim
   augmented: data/augment/toolweb_augmented.parquet
+  candidates_dir: data/candidates   # the ToolWeb clouds' candidates: the chain's thresholds
   out_dir: data/learning
   models_dir: models
   first_size: 1000
-  fit_size: 1000
   balanced_size: 1000
+  # Every task function is fitted on a seeded subsample of this many p-tools: the first on its
+  # first set; the model and the validate stage's folds on ToolWeb's own and the simulated
+  # augmented ones.
+  fit_size: 1000
   tolerance: 0.05
   threshold_steps: 100
+  # 1 trial per augmented p-tool (the ToolWeb p-tools keep the simulate stage's 3): 10 000 distinct
+  # training p-tools per task in 10 000 runs, so that `make repro` fits in 2 hours on 2 cores.
   trials: 1
   seed: 0
   gp:
     n_restarts: 0
     max_iter: 200
     warm_start_size: 1000
-    n_threads: 1           # BLAS threads; 1 stays fast when other work shares the cores
+    n_threads: 2           # BLAS threads: the GP fits run alone, after the stage's simulations
+
+validate:
+  # Grouped K-fold cross-validation over ToolWeb (folds by category): the development loop.
+  raw_dir: data/raw
+  ptools: data/ptools/toolweb.parquet
+  augmented: data/augment/toolweb_augmented.parquet
+  sim_dir: data/sim
+  learning_dir: data/learning
+  candidates_dir: data/candidates
+  tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
+  folds: 5
+  scw_ideal_tools: 15
+  scw_nu: 0.2
+  random_draws: 10000
+  seed: 0
 
 evaluate:
   testsets: [toolartec, smallartec, toolkinect]
   testsets_dir: data/testsets
   models_dir: models
-  candidates_dir: data/candidates
+  candidates_dir: data/candidates   # ScW's descriptors of the ToolWeb clouds without segments
   tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
   use_given_segments: false
   scw_ideal_tools: 15
