@@ -9,7 +9,8 @@ mean over folds of each fold's pooled figure, as the stage reports it):
 * the value a tool gets: the highest mean minus k standard deviations over its candidates
   (``lcb<k>``), rated by the training folds' thresholds, or by thresholds calibrated on the
   chain's own output (``chain<k>``: the training tools' values so obtained against their labels;
-  ``chain0`` is the committed rule);
+  ``chain0`` is the committed rule), or by such thresholds that give every rating to at least
+  one training tool (``reach<k>``: ``calibrate_thresholds(min_per_rating=1)``);
 * with ``clip`` in the variant's name, each candidate's mean clipped to the task score's
   physical range (`SCORE_RANGE` of its world) before the choice.
 
@@ -59,15 +60,18 @@ def fold_ratings(task, data, fold_of, fold, cands, fit_size, seed, gp_params,
     for clip, k in product((False, True), KS):
         chosen = {t: float((means[clip][t] - k * s).max()) for t, (_, s) in pred.items()}
         train_values = {t: np.array([v]) for t, v in chosen.items() if t in train}
-        chain = calibrate_thresholds(train_values, {t: int(labels[t]) for t in train_values},
-                                     steps=steps).thresholds
+        train_labels = {t: int(labels[t]) for t in train_values}
+        chain, reach = (calibrate_thresholds(train_values, train_labels, steps=steps,
+                                             min_per_rating=m).thresholds for m in (0, 1))
         for tool in sorted(set(labels.index) - train):
             row = {"task": task, "fold": fold, "tool": tool, "k": k, "clip": clip,
-                   "truth": int(labels[tool]), "constant": constant, "lcb": 1, "chain": 1}
+                   "truth": int(labels[tool]), "constant": constant, "lcb": 1, "chain": 1,
+                   "reach": 1}
             if tool in chosen:
                 v = [chosen[tool]]
                 row |= {"lcb": int(ratings_from_thresholds(v, cal.thresholds)[0]),
-                        "chain": int(ratings_from_thresholds(v, chain)[0])}
+                        "chain": int(ratings_from_thresholds(v, chain)[0]),
+                        "reach": int(ratings_from_thresholds(v, reach)[0])}
             rows.append(row)
     return pd.DataFrame(rows)
 
@@ -75,7 +79,7 @@ def fold_ratings(task, data, fold_of, fold, cands, fit_size, seed, gp_params,
 def summary(rows: pd.DataFrame) -> pd.DataFrame:
     """Metric 1 per (floor, rule) and task, and pooled (mean over folds)."""
     long = rows.melt(id_vars=["floor", "task", "fold", "tool", "k", "clip", "truth"],
-                     value_vars=["lcb", "chain", "constant"], var_name="rule", value_name="rating")
+                     value_vars=["lcb", "chain", "reach", "constant"], var_name="rule", value_name="rating")
     long["variant"] = np.where(long.rule == "constant", "constant",
                                long.rule + long.k.map("{:g}".format)
                                + np.where(long["clip"], " clip", ""))

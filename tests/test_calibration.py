@@ -129,6 +129,18 @@ def test_calibration_can_answer_a_constant_and_rating_one():
     assert cal.metric1 == 1.0 and cal.rating_counts == (1, 1, 1, 1)
 
 
+def test_calibration_can_require_every_rating():
+    values, labels = [[0.0], [0.1], [0.2], [0.3], [0.4], [0.5]], [2, 2, 2, 2, 2, 3]
+    assert calibrate_thresholds(values, labels, steps=10).rating_counts == (0, 5, 1, 0)
+    cal = calibrate_thresholds(values, labels, steps=10, min_per_rating=1)
+    # the lowest tool rated 1 and the highest 4: the cheapest way to reach every rating
+    assert cal.rating_counts == (1, 3, 1, 1)
+    assert_allclose(cal.thresholds, (0.05, 0.35, 0.45))
+    # two tools cannot hold four ratings: nothing is required
+    assert calibrate_thresholds([[0.0], [0.1]], [2, 2], steps=10,
+                                min_per_rating=1).rating_counts == (0, 2, 0, 0)
+
+
 def test_calibration_never_worse_than_the_best_constant():
     rng = np.random.default_rng(3)
     for _ in range(20):

@@ -70,7 +70,8 @@ def test_trials_summary_scores_each_rule_and_pools_over_folds():
 
     base = {"floor": 0.01, "tool": "a_1", "constant": 2}
     rows = pd.DataFrame([base | {"task": t, "fold": f, "k": k, "clip": clip, "truth": 1,
-                                 "lcb": 1 + (k > 0), "chain": 1 if clip or not f else 4}
+                                 "lcb": 1 + (k > 0), "chain": 1 if clip or not f else 4,
+                                 "reach": 3}
                          for t in ("t1", "t2") for f in (0, 1) for k in (0.0, 1.0)
                          for clip in (False, True)])
     table = summary(rows).loc[0.01]
@@ -78,7 +79,8 @@ def test_trials_summary_scores_each_rule_and_pools_over_folds():
     assert table.loc["chain0", "pooled"] == pytest.approx(0.5)       # one fold right, one wrong
     assert table.loc["chain0 clip", "pooled"] == 1.0                 # the clipped rule: both right
     assert table.loc["constant", "t2"] == pytest.approx(8 / 9, abs=1e-3)
-    assert len(table) == 9                       # 2 rules x 2 k x clipped or not, and the constant
+    assert table.loc["reach1", "pooled"] == pytest.approx(5 / 9, abs=1e-3)  # 3 for a 1
+    assert len(table) == 13                      # 3 rules x 2 k x clipped or not, and the constant
 
 
 def test_chosen_value_is_each_tools_best_predicted_mean():

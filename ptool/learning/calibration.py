@@ -180,7 +180,7 @@ def threshold_candidates(best: np.ndarray, steps: int) -> np.ndarray:
     return np.r_[u[0] - pad, mids, u[-1] + pad]
 
 
-def calibrate_thresholds(values_by_tool, labels, steps=100):
+def calibrate_thresholds(values_by_tool, labels, steps=100, min_per_rating=0):
     """Exact search of thresholds a <= b <= c maximising Metric 1 of each tool's best value vs
     its label.
 
@@ -192,6 +192,9 @@ def calibrate_thresholds(values_by_tool, labels, steps=100):
         Ground-truth ratings 1..4.
     steps : int
         At most this many candidate values per threshold (:func:`threshold_candidates`).
+    min_per_rating : int
+        Only triples that give every rating to at least this many tools (so that every rating
+        is reachable by values like the training tools'); when no triple does, none is required.
 
     Returns
     -------
@@ -225,11 +228,14 @@ def calibrate_thresholds(values_by_tool, labels, steps=100):
     const = int(total @ cost[3])
     sse = f1[:, None, None] + f2[None, :, None] + f3[None, None, :] + const
     i, j, k = np.ogrid[:n_grid, :n_grid, :n_grid]
-    sse = np.where((i <= j) & (j <= k), sse, np.iinfo(np.int64).max)
-    best_sse = sse.min()
-    ties = np.argwhere(sse == best_sse)  # lexicographic order
     nb = below.sum(axis=1)
     n = len(lab)
+    valid = (i <= j) & (j <= k)
+    reach = valid & (np.minimum(np.minimum(nb[i], nb[j] - nb[i]),
+                                np.minimum(nb[k] - nb[j], n - nb[k])) >= min_per_rating)
+    sse = np.where(reach if reach.any() else valid, sse, np.iinfo(np.int64).max)
+    best_sse = sse.min()
+    ties = np.argwhere(sse == best_sse)  # lexicographic order
     counts = np.stack(
         [nb[ties[:, 0]], nb[ties[:, 1]] - nb[ties[:, 0]], nb[ties[:, 2]] - nb[ties[:, 1]], n - nb[ties[:, 2]]],
         axis=1,
