@@ -19,8 +19,9 @@ SPATULA = ptool(grasp=(0.01, 0.01, 0.1), action=(0.05, 0.045, 0.002), vec=(0, 0,
                 mass=0.2, ashape=(0.1, 0.1))
 BOTTLE = ptool(grasp=(0.015, 0.015, 0.05), action=(0.035, 0.035, 0.08), vec=(0, 0, 0.13),
                euler=(0, 0, 0), mass=0.4)
-# rolling: a thick cylinder vs a fork-like thin plate
-PIN = ptool(grasp=(0.012, 0.012, 0.06), action=(0.03, 0.03, 0.08), vec=(0, 0, 0.15), mass=0.5)
+# rolling: a thick cylinder with its handle on its axis (a rolling pin) vs a fork-like thin plate
+PIN = ptool(grasp=(0.012, 0.012, 0.06), action=(0.03, 0.03, 0.08), vec=(0, 0, 0.15),
+            euler=(0, 0, 0), mass=0.5)
 FORK = ptool(grasp=(0.01, 0.01, 0.08), action=(0.012, 0.002, 0.04), vec=(0, 0, 0.12),
              euler=(0, 0, 0), mass=0.1, ashape=(0.2, 0.2))
 # cutting: a thin flat blade vs a mug

@@ -191,19 +191,20 @@ def test_one_failed_task_keeps_the_others_ratings(tmp_path, models, monkeypatch)
 
 def test_chunk_digest_covers_worlds_aggregation_tasks_and_pybullet(monkeypatch):
     root = Path(batch.__file__).parents[1]
-    names = {p.relative_to(root).as_posix() for p in batch.simulation_sources()}
+    names = {p.relative_to(root).as_posix()
+             for task in TASKS for p in batch.simulation_sources(task)}
     assert {"sim/batch.py", "tasks.py", "sim/run.py", "geometry/ptool.py",
             "geometry/superquadric.py", "sim/world.py", "sim/tool_body.py", "sim/placement.py",
             "sim/hammering.py", "sim/lifting.py", "sim/rolling.py", "sim/cutting.py",
             "sim/scooping.py"} <= names
     assert "reporting/scenes.py" not in names and "assessment/assess.py" not in names
-    before = batch.code_fingerprint()
+    before = batch.code_fingerprint("rolling_dough")
     import importlib.metadata
 
     real = importlib.metadata.version
     monkeypatch.setattr(importlib.metadata, "version",
                         lambda name: "0.0" if name == "pybullet" else real(name))
-    assert batch.code_fingerprint() != before
+    assert batch.code_fingerprint("rolling_dough") != before
 
 
 def test_a_tasks_chunk_digest_leaves_out_the_other_worlds():

@@ -13,12 +13,18 @@ THIN = ptool(grasp=(0.004, 0.004, 0.05), action=(0.004, 0.004, 0.07), vec=(0, 0,
              euler=(0, 0, 0), mass=0.01, ashape=(0.2, 1))
 
 
-def test_score_is_ten_times_the_flattened_share():
-    h = np.full(100, 0.010)
-    assert rolling.dough_score(h) == 0.0
-    h[:25] = rolling.H_FLAT
-    assert rolling.dough_score(h) == pytest.approx(2.5)
-    assert rolling.dough_score(np.full(100, rolling.H_FLOOR)) == rolling.SCORE_RANGE[1]
+def test_score_is_ten_times_the_share_rolled_flat():
+    start = np.full(100, 0.010)
+    h = start.copy()
+    none = np.zeros(100)
+    assert rolling.dough_score(h, none, start - h) == 0.0
+    h[:50] = rolling.H_FLAT
+    dropped = start - h
+    assert rolling.dough_score(h, none, dropped) == 0.0                   # flattened by sliding
+    assert rolling.dough_score(h, dropped, dropped) == pytest.approx(5.0)  # all of it rolled
+    assert rolling.dough_score(h, dropped / 2, dropped) == pytest.approx(2.5)
+    floor = np.full(100, rolling.H_FLOOR)
+    assert rolling.dough_score(floor, start - floor, start - floor) == rolling.SCORE_RANGE[1]
 
 
 def test_rolling_pin_flattens_more_than_a_thin_stick():

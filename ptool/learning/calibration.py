@@ -230,10 +230,12 @@ def calibrate_thresholds(values_by_tool, labels, steps=100, min_per_rating=0):
     i, j, k = np.ogrid[:n_grid, :n_grid, :n_grid]
     nb = below.sum(axis=1)
     n = len(lab)
-    valid = (i <= j) & (j <= k)
-    reach = valid & (np.minimum(np.minimum(nb[i], nb[j] - nb[i]),
-                                np.minimum(nb[k] - nb[j], n - nb[k])) >= min_per_rating)
-    sse = np.where(reach if reach.any() else valid, sse, np.iinfo(np.int64).max)
+    allowed = (i <= j) & (j <= k)
+    if min_per_rating > 0:
+        reach = allowed & (np.minimum(np.minimum(nb[i], nb[j] - nb[i]),
+                                      np.minimum(nb[k] - nb[j], n - nb[k])) >= min_per_rating)
+        allowed = reach if reach.any() else allowed
+    sse = np.where(allowed, sse, np.iinfo(np.int64).max)
     best_sse = sse.min()
     ties = np.argwhere(sse == best_sse)  # lexicographic order
     counts = np.stack(

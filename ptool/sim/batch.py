@@ -127,19 +127,16 @@ def _write_atomic(df: pd.DataFrame, path: Path) -> None:
         df.to_parquet(tmp, index=False)
 
 
-def simulation_sources(task: str | None = None) -> list[Path]:
-    """The source files of this module, of the task worlds, and of every ptool module they
-    import, directly or not (the physics, the p-tool geometry, the task registry, and the
-    aggregation here). With ``task``, the other tasks' world modules are left out, so that
+def simulation_sources(task: str) -> list[Path]:
+    """The source files a run of ``task`` depends on: this module, the task's world and every
+    ptool module they import, directly or not (the physics, the p-tool geometry, the task
+    registry, and the aggregation here). The other tasks' world modules are left out, so that
     changing one world leaves the other tasks' runs valid."""
-    sources = module_sources({__name__})
-    if task is not None:
-        others = {t.world for t in REGISTRY.values()} - {get_task(task).world}
-        sources = {name: path for name, path in sources.items() if name not in others}
-    return sorted(sources.values())
+    others = {t.world for t in REGISTRY.values()} - {get_task(task).world}
+    return sorted(path for name, path in module_sources({__name__}).items() if name not in others)
 
 
-def code_fingerprint(task: str | None = None) -> str:
+def code_fingerprint(task: str) -> str:
     """sha256 of every source file a run of ``task`` depends on (`simulation_sources`) and of
     the pybullet version: changed physics, aggregation or engine, stale chunks."""
     from importlib.metadata import version

@@ -20,12 +20,15 @@ PyBullet translation and departures:
   horizontal and across the motion, whatever the grasp direction (a roller turns about its long
   axis); grasp -> action as close as possible to (1, 0, -1)/sqrt 2, the handle up and behind.
   The task frame's rule (grasp -> action exact) pushed a rolling pin in end first.
-- The spin joint's axis is y through the action part's centre, driven as the authors' (15 rad/s
-  until contact, then 10 rad/s, force limit 5 N m; 10 rad/s x 2.5 cm is the 0.25 m/s advance).
+- The spin joint's axis is y through the action part's centre, driven as the authors' (15 rad/s,
+  force limit 5 N m) until contact.  Departure (issue 13): once pressed, the roll turns freely
+  (ROLL_FRICTION_NM = 0.001 N m of friction), as a rolling pin in the hands or a bottle under
+  the palm does, instead of the authors' 10 rad/s drive: the dough and the advance turn it, so
+  a round body rolls at its own rate and a body that cannot turn slides.
 - Departure (issue 13): the WHOLE tool touches the dough and the table.  A part wider than the
   roller keeps it off the dough (a hammer's head holds its handle up), and a part off the roll
-  axis (a mug's handle, a spatula's blade, a hammer's head) is swung round by the spin into the
-  dough and stalls the tool: only a body that can turn about its long axis rolls.
+  axis (a mug's handle, a spatula's blade, a hammer's head) meets the dough or the table as the
+  roll turns and stops it: only a body that can turn about its long axis rolls.
 - The hand's mass, HAND_KG = 0.5 kg, rides on the pressing joint (100 N on a 5 g pencil is not
   a stable system at 1/120 s), and the table stops the tool by a joint limit (100 N on a light
   tool tunnels through the table's box).
@@ -37,13 +40,14 @@ PyBullet translation and departures:
   0.2 m/s (the descent's speed) with at most PRESS_N = 100 N (velocity control with a force
   limit), not a pure 100 N force.  A hand presses at a finite speed; a pure force slammed light
   sticks under the cells.
-- Score (departure): 10 x the share of the dough's cells (its area) at most H_FLAT = 3.5 mm high
-  (the 3 mm floor + 0.5 mm), SCORE_RANGE (0, 10).  The authors' formula is nearly
+- Score (departure): 10 x the share of the dough's area ROLLED flat, SCORE_RANGE (0, 10).  A
+  cell counts when it ends at most H_FLAT = 3.5 mm high (the 3 mm floor + 0.5 mm), weighted by
+  the share of its descent made under rolling contact: while the tool's surface slid over it
+  along x by at most SLIP_MAX = 0.15 m/s (a body dragged at the 0.25 m/s advance slides at
+  about that speed; a rolling one at a fraction of it).  Dough pressed flat by a dragged body
+  sticks to it and tears; rolling is what flattens it whole.  The authors' formula is nearly
   10 - 1000 (mean height - 3 mm) (the squared deviations add under 1), so any lowering of the
-  mean counts, however patchy; what rolling is for is dough flat over its area.
-- Tried and dropped (full ToolWeb run): counting only cells flattened under rolling contact
-  (the tool's surface sliding over the cell at most 0.05-0.2 m/s): per-tool Spearman
-  0.29-0.39 against 0.41 (docs/simulation.md).
+  mean counted, however patchy, and by whatever motion.
 - Time step 1/120 s, 10 solver iterations.  Failure: no contact during the descent ("no
   contact"); no progress for 0.3 s ("stuck").
 - Trials differ by their random initial heights (and placement jitter after trial 0).
@@ -75,9 +79,11 @@ H_FLAT = 0.0035    # m, a cell at most this high counts as flattened (3 mm floor
 ADVANCE_SPEED = 0.25
 DESCENT_SPEED = 0.2
 HAND_KG = 0.5  # the hand moving the tool: its mass rides on the pressing joint
-SPIN_FREE, SPIN_PRESSED = 15.0, 10.0  # rad/s, the authors' (10 rad/s x 2.5 cm = the 0.25 m/s advance)
+SPIN_FREE = 15.0  # rad/s, the authors' spin until contact
 SPIN_NM = 5.0
-SCORE_RANGE = (0.0, 10.0)  # 10 x the share of the dough's area flattened (10 = all cells)
+ROLL_FRICTION_NM = 0.001  # N m, the hand's grip on the roll once pressed: it turns freely
+SLIP_MAX = 0.15  # m/s, the most the tool's surface may slide over a cell for rolling contact
+SCORE_RANGE = (0.0, 10.0)  # 10 x the share of the dough's area rolled flat (10 = all cells)
 
 
 def build_dough(c, heights: np.ndarray):
@@ -113,9 +119,41 @@ def dough_heights(c, bodies, initial: np.ndarray) -> np.ndarray:
     return initial.reshape(-1) + q
 
 
-def dough_score(h: np.ndarray) -> float:
-    """10 x the share of the dough's cells (its area; h: (n,) heights, m) at most H_FLAT high."""
-    return 10.0 * float(np.mean(h <= H_FLAT))
+def dough_score(h: np.ndarray, rolled: np.ndarray, dropped: np.ndarray) -> float:
+    """10 x the share of the dough's area rolled flat.  Per cell ((n,) arrays, m): its final
+    height ``h``, the descent it made under rolling contact ``rolled`` and its whole descent
+    ``dropped``; a cell at most H_FLAT high counts by the share of its descent that was rolled."""
+    share = np.clip(rolled / np.maximum(dropped, 1e-9), 0.0, 1.0)
+    return 10.0 * float(np.mean((h <= H_FLAT) * share))
+
+
+class RollingContact:
+    """Accumulates, per dough cell, the descent (m) it made while the tool's surface slid over
+    it along x by at most SLIP_MAX: the cell moves only vertically, so that is the x velocity
+    of the tool's contact point (its link's velocity plus the spin's share)."""
+
+    def __init__(self, c, body: int, cells: list):
+        self.c, self.body, self.cells = c, body, cells
+        self.index = {b: k for k, b in enumerate(cells)}
+        self.q = np.zeros(len(cells))       # each cell's joint position when last seen
+        self.rolled = np.zeros(len(cells))
+
+    def update(self) -> None:
+        """Credit the descent of every cell the tool touched in the last step."""
+        c, slip = self.c, {}
+        for cp in c.getContactPoints(bodyA=self.body):
+            k = self.index.get(cp[2])
+            if k is None:
+                continue
+            st = c.getLinkState(self.body, cp[3], computeLinkVelocity=1)
+            r = np.subtract(cp[5], st[0])
+            vx = st[6][0] + st[7][1] * r[2] - st[7][2] * r[1]
+            slip[k] = min(slip.get(k, np.inf), abs(vx))
+        for k, s in slip.items():
+            q = c.getJointState(self.cells[k], 0)[0]
+            if s <= SLIP_MAX:
+                self.rolled[k] += max(0.0, self.q[k] - q)
+            self.q[k] = q
 
 
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
@@ -158,13 +196,16 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     if not touched:
         return np.nan, "no contact", scene
     travel = end_x - start_x
+    contact = RollingContact(c, rig.body, cells)
     watch = StallWatch(ADVANCE_SPEED, DT_S, c.getJointState(rig.body, 0)[0])
     for step in range(int(3 * travel / ADVANCE_SPEED / DT_S) + 1):
         c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=ADVANCE_SPEED, force=200)
         c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=-PRESS_SPEED,
                                 force=PRESS_N)
-        c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=SPIN_PRESSED, force=SPIN_NM)
+        c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=0,
+                                force=ROLL_FRICTION_NM)
         c.stepSimulation()
+        contact.update()
         x = c.getJointState(rig.body, 0)[0]
         if x >= travel:
             break
@@ -176,4 +217,4 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     h = dough_heights(c, cells, heights)
     if not np.all(np.isfinite(h)):
         return np.nan, "unstable physics", scene
-    return dough_score(h), "", scene
+    return dough_score(h, contact.rolled, heights.reshape(-1) - h), "", scene
