@@ -1,4 +1,4 @@
-"""Rolling dough: the flattened-area score and the bounded press."""
+"""Rolling dough: the rolled-flat score, the free roll and the bounded press."""
 import numpy as np
 import pytest
 
@@ -32,3 +32,11 @@ def test_rolling_pin_flattens_more_than_a_thin_stick():
     stick = simulate(THIN, "rolling_dough", seed=0, trials=2)
     assert pin.ok and pin.value > 8.0
     assert pin.value > (stick.value if stick.ok else 0.0) + 4.0
+
+
+def test_the_same_roller_dragged_without_turning_scores_little(monkeypatch):
+    rolled = simulate(ROLLER, "rolling_dough", seed=0, trials=2)
+    monkeypatch.setattr(rolling, "ROLL_FRICTION_NM", 1e3)  # the hand holds the roll still
+    dragged = simulate(ROLLER, "rolling_dough", seed=0, trials=2)
+    assert rolled.ok and dragged.ok
+    assert rolled.value > 8.0 and dragged.value < 2.0
