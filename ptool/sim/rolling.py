@@ -140,12 +140,14 @@ class RollingContact:
 
     def update(self) -> None:
         """Credit the descent of every cell the tool touched in the last step."""
-        c, slip = self.c, {}
+        c, slip, links = self.c, {}, {}
         for cp in c.getContactPoints(bodyA=self.body):
             k = self.index.get(cp[2])
             if k is None:
                 continue
-            st = c.getLinkState(self.body, cp[3], computeLinkVelocity=1)
+            if cp[3] not in links:  # one state read per touching link, not per contact point
+                links[cp[3]] = c.getLinkState(self.body, cp[3], computeLinkVelocity=1)
+            st = links[cp[3]]
             r = np.subtract(cp[5], st[0])
             vx = st[6][0] + st[7][1] * r[2] - st[7][2] * r[1]
             slip[k] = min(slip.get(k, np.inf), abs(vx))
