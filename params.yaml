@@ -121,6 +121,13 @@ learning:
     max_iter: 200
     warm_start_size: 1000
     n_threads: 2           # BLAS threads: the GP fits run alone, after the stage's simulations
+  # Lowest ARD length-scale per task, in standard deviations of each input (0.01: the task
+  # function's own bound). Chosen on the validate stage's folds, ToolWeb only
+  # (scripts/validation_trials, reports/validation/trials_floor.csv): a floor of 3 keeps a task
+  # function from memorising the training categories, which is what a held-out category needs;
+  # lifting lost with it (0.939 -> 0.909) and keeps the bound.
+  length_scale_floor: {hammering_nail: 3.0, lifting_pancake: 0.01, rolling_dough: 3.0,
+                       cutting_lasagna: 3.0, scooping_grains: 3.0}
 
 validate:
   # Grouped K-fold cross-validation over ToolWeb (folds by category): the development loop.

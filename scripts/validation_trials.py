@@ -5,7 +5,8 @@ validation`), with two kinds of variation, each reported as Metric 1 per task an
 mean over folds of each fold's pooled figure, as the stage reports it):
 
 * the task function's length-scale floor (``--floors``, in standard deviations of each input;
-  ``0.01`` is the committed bound);
+  the committed floors are params.yaml's ``learning.length_scale_floor``, chosen from this
+  trial);
 * the value a tool gets: the highest mean minus k standard deviations over its candidates
   (``lcb<k>``), rated by the training folds' thresholds, or by thresholds calibrated on the
   chain's own output (``chain<k>``: the training tools' values so obtained against their labels;
@@ -17,7 +18,9 @@ mean over folds of each fold's pooled figure, as the stage reports it):
 The held-out tools' candidates are the candidates stage's (``data/candidates``: every ToolWeb
 cloud assessed as a test scan), so a trial costs the fold task functions' fits only.
 
-    python -m scripts.validation_trials --floors 0.01 0.5 2 --out trials.csv
+    python -m scripts.validation_trials --floors 0.01 1 3 --out trials.csv
+
+(``--threads 1`` when two trials share the machine's two cores.)
 """
 import argparse
 from itertools import product
@@ -32,6 +35,7 @@ from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, fol
                                          gp_tools, grouped_folds, learning_runs, training_runs)
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
+from ptool.learning.stage import gp_settings
 from ptool.pipeline.params import load_params
 from ptool.sim.run import task_module
 
@@ -95,6 +99,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--floors", type=float, nargs="+", default=[0.01])
     parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--threads", type=int, help="BLAS threads per fit (default: params.yaml's)")
     args = parser.parse_args()
     p = load_params("validate", ROOT / "params.yaml")
     learning = load_params("learning", ROOT / "params.yaml")
@@ -112,7 +117,9 @@ def main():
                              ptools)
         data = FoldData(own, runs, labels[labels.task == task][["tool", "rating"]])
         for floor in args.floors:
-            gp_params = dict(learning.gp) | {"length_scale_bounds": (floor, 1e5)}
+            gp_params = gp_settings(learning.gp, {task: floor}, task)
+            if args.threads:
+                gp_params["n_threads"] = args.threads
             for fold in range(p.folds):
                 ratings = fold_ratings(task, data, fold_of, fold, cands, learning.fit_size,
                                        p.seed, gp_params, learning.threshold_steps)

@@ -5,8 +5,9 @@ import pytest
 
 from ptool.learning.gp import TaskFunction
 from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
-from ptool.learning.stage import (balanced_set, calibrate, ptool_keys, simulate_reusing, task_model,
-                            training_values)
+from ptool.errors import PtoolError
+from ptool.learning.stage import (balanced_set, calibrate, gp_settings, ptool_keys,
+                                  simulate_reusing, task_model, training_values)
 
 
 def ptool_table(n, seed=0):
@@ -68,3 +69,14 @@ def test_balanced_set_and_model():
     assert len(chosen.merge(first, on=list(VECTOR_NAMES))) > 0  # simulated p-tools come first
     model = task_model("hammering_nail", gp, thresholds, first, first_sim)
     np.testing.assert_allclose(model.ideal_vector, first.iloc[int(np.argmax(y))][list(VECTOR_NAMES)].to_numpy(dtype=float))
+
+
+def test_each_task_fits_with_its_own_length_scale_floor():
+    X = np.random.default_rng(0).normal(size=(100, 3))
+    y = np.sin(3 * X[:, 0])            # varies within one std: a length-scale of about 0.9 fits
+    floors = {"hammering_nail": 0.01, "scooping_grains": 3.0}
+    free, smooth = (TaskFunction(random_state=0, **gp_settings({"max_iter": 50}, floors, t)).fit(X, y)
+                    for t in floors)
+    assert np.exp(free.theta_[1:-1]).min() < 3.0 <= np.exp(smooth.theta_[1:-1]).min()
+    with pytest.raises(PtoolError, match="no floor for task 'rolling_dough'"):
+        gp_settings({}, floors, "rolling_dough")

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import spearmanr
 
+from ptool.errors import PtoolError
 from ptool.learning.balance import balanced_selection
 from ptool.sim.batch import simulate_many
 from ptool.learning.calibration import Calibration, calibrate_thresholds, ratings_from_thresholds
@@ -77,6 +78,16 @@ def simulate_reusing(table: pd.DataFrame, task: str, done: list[pd.DataFrame],
     result = pd.DataFrame(rows, index=table.index)
     result["key"] = keys
     return result
+
+
+def gp_settings(gp: dict, floors: dict, task: str) -> dict:
+    """One task's `TaskFunction` parameters: the shared ``gp`` settings and the task's
+    length-scale floor (``floors``: task -> lowest length-scale, in standard deviations of each
+    input), so a task whose values cannot be memorised across tools learns a smoother function."""
+    if task not in floors:
+        raise PtoolError(f"params.yaml: learning.length_scale_floor has no floor for task "
+                         f"'{task}'; give one (0.01 is the task function's own lower bound)")
+    return dict(gp) | {"length_scale_bounds": (float(floors[task]), 1e5)}
 
 
 def fit_task_function(table: pd.DataFrame, sim: pd.DataFrame, **gp_params) -> TaskFunction:
