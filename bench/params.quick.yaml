@@ -125,7 +125,7 @@ learning:
     n_threads: 2           # BLAS threads: the GP fits run alone, after the stage's simulations
   # as params.yaml: the per-task length-scale floor (standard deviations of each input)
   length_scale_floor: {hammering_nail: 3.0, lifting_pancake: 0.01, rolling_dough: 3.0,
-                       cutting_lasagna: 3.0, scooping_grains: 3.0}
+                       cutting_lasagna: 3.0, scooping_grains: 0.01}
 
 validate:
   # Grouped K-fold cross-validation over ToolWeb (folds by category): the development loop.

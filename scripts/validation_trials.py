@@ -4,9 +4,9 @@ The validate stage's grouped folds, thresholds and fold task functions (`ptool.e
 validation`), with two kinds of variation, each reported as Metric 1 per task and pooled (the
 mean over folds of each fold's pooled figure, as the stage reports it):
 
-* the task function's length-scale floor (``--floors``, in standard deviations of each input;
-  the committed floors are params.yaml's ``learning.length_scale_floor``, chosen from this
-  trial);
+* the task function's length-scale floor (``--floors``, in standard deviations of each input,
+  one for every task; without it, each task's committed floor, params.yaml's
+  ``learning.length_scale_floor``, which was chosen from this trial);
 * the value a tool gets: the highest mean minus k standard deviations over its candidates
   (``lcb<k>``), rated by the training folds' thresholds, or by thresholds calibrated on the
   chain's own output (``chain<k>``: the training tools' values so obtained against their labels;
@@ -18,7 +18,7 @@ mean over folds of each fold's pooled figure, as the stage reports it):
 The held-out tools' candidates are the candidates stage's (``data/candidates``: every ToolWeb
 cloud assessed as a test scan), so a trial costs the fold task functions' fits only.
 
-    python -m scripts.validation_trials --floors 0.01 1 3 --out trials.csv
+    python -m scripts.validation_trials --floors 0.01 3 --out trials.csv
 
 (``--threads 1`` when two trials share the machine's two cores.)
 """
@@ -97,7 +97,8 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--floors", type=float, nargs="+", default=[0.01])
+    parser.add_argument("--floors", type=float, nargs="+",
+                        help="length-scale floors to try (default: each task's committed one)")
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--threads", type=int, help="BLAS threads per fit (default: params.yaml's)")
     args = parser.parse_args()
@@ -116,8 +117,9 @@ def main():
         runs = training_runs(augmented, learning_runs(ROOT / p.learning_dir / task, augmented),
                              ptools)
         data = FoldData(own, runs, labels[labels.task == task][["tool", "rating"]])
-        for floor in args.floors:
-            gp_params = gp_settings(learning.gp, {task: floor}, task)
+        for floor in args.floors or ["committed"]:
+            floors = learning.length_scale_floor if floor == "committed" else {task: floor}
+            gp_params = gp_settings(learning.gp, floors, task)
             if args.threads:
                 gp_params["n_threads"] = args.threads
             for fold in range(p.folds):

@@ -73,10 +73,12 @@ def test_balanced_set_and_model():
 
 def test_each_task_fits_with_its_own_length_scale_floor():
     X = np.random.default_rng(0).normal(size=(100, 3))
-    y = np.sin(3 * X[:, 0])            # varies within one std: a length-scale of about 0.9 fits
+    y = np.sin(3 * X[:, 0])            # varies within one std: the fit finds a length-scale of 0.9
     floors = {"hammering_nail": 0.01, "scooping_grains": 3.0}
-    free, smooth = (TaskFunction(random_state=0, **gp_settings({"max_iter": 50}, floors, t)).fit(X, y)
+    free, smooth = (TaskFunction(random_state=0, n_threads=1,
+                                 **gp_settings({"max_iter": 50}, floors, t)).fit(X, y)
                     for t in floors)
-    assert np.exp(free.theta_[1:-1]).min() < 3.0 <= np.exp(smooth.theta_[1:-1]).min()
+    assert free.theta_[1:-1].min() < np.log(3.0) - 0.5
+    assert smooth.theta_[1:-1].min() >= np.log(3.0) - 1e-9
     with pytest.raises(PtoolError, match="no floor for task 'rolling_dough'"):
         gp_settings({}, floors, "rolling_dough")

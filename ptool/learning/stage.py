@@ -81,12 +81,13 @@ def simulate_reusing(table: pd.DataFrame, task: str, done: list[pd.DataFrame],
 
 
 def gp_settings(gp: dict, floors: dict, task: str) -> dict:
-    """One task's `TaskFunction` parameters: the shared ``gp`` settings and the task's
+    """One task's `TaskFunction` parameters: the shared ``gp`` settings with the task's
     length-scale floor (``floors``: task -> lowest length-scale, in standard deviations of each
-    input), so a task whose values cannot be memorised across tools learns a smoother function."""
+    input) as the lower length-scale bound, so a task whose values cannot be memorised across
+    tools learns a smoother function."""
     if task not in floors:
-        raise PtoolError(f"params.yaml: learning.length_scale_floor has no floor for task "
-                         f"'{task}'; give one (0.01 is the task function's own lower bound)")
+        raise PtoolError(f"learning.length_scale_floor has no floor for task '{task}'; give one "
+                         "(0.01 is the task function's own lower bound)")
     return dict(gp) | {"length_scale_bounds": (float(floors[task]), 1e5)}
 
 
