@@ -47,3 +47,19 @@ def test_a_merged_report_keeps_the_tasks_not_run_again():
     out = merged(old, new)
     assert out["tasks"] == {"a": {"v": 1}, "b": {"v": 3}}
     assert out["earlier_runs"] == ["a"] and out["n_ptools"] == 12
+
+
+def test_a_task_entry_gives_each_trial_and_the_mean_of_valid_trials():
+    from bench.bench_fidelity import task_entry
+    ratings = RATINGS.assign(task="hammering_nail")
+    runs = pd.DataFrame({"value_0": [0.04, 0.03, 0.02, 0.01], "reason_0": ["", "", "", ""],
+                         "value_1": [0.02, 0.01, np.nan, 0.005],
+                         "reason_1": ["", "", "stuck", ""]})
+    runs["value"] = runs[["value_0", "value_1"]].mean(axis=1)
+    entry = task_entry(runs, np.array(["a_1", "a_2", "b_1", "c_1"]), ratings, "hammering_nail")
+    # trial 0 ranks the tools as people do; in trial 1 b_1 failed (the floor, below c_1)
+    assert entry["spearman_per_tool_per_trial"] == [1.0, pytest.approx(0.8)]
+    # the means 0.03, 0.02, 0.02 (b_1: its valid trial), 0.0075 tie a_2 with b_1
+    assert entry["spearman_per_tool"] == pytest.approx(0.949)
+    assert entry["trials"] == 2 and entry["runs"] == 8
+    assert entry["run_outcomes"] == {"ok": 7, "stuck": 1}
