@@ -1,10 +1,10 @@
-"""Rolling dough: the rolled-flat score, the free roll and the bounded press."""
+"""Rolling dough: the rolled-flat score, the free roll, the bounded press and push."""
 import numpy as np
 import pytest
 
 from ptool.sim import rolling
 from ptool.sim.run import simulate
-from sim_tools import ptool
+from sim_tools import FORK, ptool
 
 # a cylinder with its handle on its axis (a rolling pin) vs a thin light stick on the same axis
 ROLLER = ptool(grasp=(0.012, 0.012, 0.05), action=(0.025, 0.025, 0.12), vec=(0, 0, 0.17),
@@ -40,3 +40,13 @@ def test_the_same_roller_dragged_without_turning_scores_little(monkeypatch):
     dragged = simulate(ROLLER, "rolling_dough", seed=0, trials=2)
     assert rolled.ok and dragged.ok
     assert rolled.value > 8.0 and dragged.value < 2.0
+
+
+def test_a_body_that_cannot_roll_stalls_under_the_bounded_push(monkeypatch):
+    """A thin plate on a handle (a fork) cannot turn about the roll axis: pushed with at most
+    ADVANCE_N it stalls, where a 200 N push tumbled it across the dough."""
+    pushed = simulate(FORK, "rolling_dough", seed=0, trials=2)
+    assert set(pushed.reasons) == {"stuck"}
+    monkeypatch.setattr(rolling, "ADVANCE_N", 200.0)
+    shoved = simulate(FORK, "rolling_dough", seed=0, trials=2)
+    assert shoved.ok and shoved.value > 2.0

@@ -34,8 +34,14 @@ PyBullet translation and departures:
   tool tunnels through the table's box).
 - Motions: start with the tool's lowest point 3 mm above the highest cell and the action part's
   centre over the dough's near edge; descend at 0.2 m/s until contact; then press down and move
-  along +x at 0.25 m/s (speed not given by the authors; force limit 200 N) until the action part
-  has crossed the far edge.
+  along +x at 0.25 m/s (speed not given by the authors) until the action part has crossed the
+  far edge.
+- The hand pushes forward with at most ADVANCE_N = 50 N (departure, issue 13; was 200 N): the
+  friction of a body sliding under the press, 0.6 x 0.8 (the tool's and the dough's friction
+  coefficients, which PyBullet multiplies) x (100 N + the hand's 4.9 N), about 50 N.  So the hand
+  cannot drag a body that does not turn across the dough, nor tip a flat blade lying on it over
+  its edge (that takes the press times the blade's width over its thickness); what crosses the
+  dough is what rolls over it, and a tool that cannot stalls ("stuck").
 - The press has a bounded speed (departure): the z joint is driven down at most PRESS_SPEED =
   0.2 m/s (the descent's speed) with at most PRESS_N = 100 N (velocity control with a force
   limit), not a pure 100 N force.  A hand presses at a finite speed; a pure force slammed light
@@ -77,6 +83,7 @@ PRESS_N = 100.0
 PRESS_SPEED = 0.2  # m/s, the press's bounded speed: the hand drives down at most this fast
 H_FLAT = 0.0035    # m, a cell at most this high counts as flattened (3 mm floor + 0.5 mm)
 ADVANCE_SPEED = 0.25
+ADVANCE_N = 50.0  # N, the hand's forward push: a body that slides under the press stalls
 DESCENT_SPEED = 0.2
 HAND_KG = 0.5  # the hand moving the tool: its mass rides on the pressing joint
 SPIN_FREE = 15.0  # rad/s, the authors' spin until contact
@@ -201,7 +208,8 @@ def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, vi
     contact = RollingContact(c, rig.body, cells)
     watch = StallWatch(ADVANCE_SPEED, DT_S, c.getJointState(rig.body, 0)[0])
     for step in range(int(3 * travel / ADVANCE_SPEED / DT_S) + 1):
-        c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=ADVANCE_SPEED, force=200)
+        c.setJointMotorControl2(rig.body, 0, p.VELOCITY_CONTROL, targetVelocity=ADVANCE_SPEED,
+                                force=ADVANCE_N)
         c.setJointMotorControl2(rig.body, 1, p.VELOCITY_CONTROL, targetVelocity=-PRESS_SPEED,
                                 force=PRESS_N)
         c.setJointMotorControl2(rig.body, 2, p.VELOCITY_CONTROL, targetVelocity=0,
