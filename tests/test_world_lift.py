@@ -4,7 +4,7 @@ import numpy as np
 from ptool.sim import lifting
 from ptool.sim.tool_body import tool_geometry
 from ptool.sim.world import TABLE_TOP_Z, new_client
-from sim_tools import BLADE, SPATULA
+from sim_tools import BLADE, SPATULA, ptool
 
 
 def _flat_pancake(z):
@@ -30,11 +30,19 @@ def _run(tool):
         c.disconnect()
 
 
-def test_thin_blade_lifts_and_pinching_blade_does_not():
-    """The 2 mm blade slides under the pancake; the 4 mm square-edged one pushes it against the
-    back wall (the old world's 50 N hold then dragged it up by friction: 2.8)."""
+# a square-edged block 2 cm thick: it cannot get under the 6 mm spheres and only pushes the
+# pancake against the back wall.  (The 4 mm square-edged SPATULA is a knife-edge case: it
+# pinched the pancake, 0, on the machine this test was written on, and lifts it, 2.75, on another
+# whose fits and contacts differ in the last digits.)
+BLOCK = ptool(grasp=(0.01, 0.01, 0.1), action=(0.05, 0.045, 0.01), vec=(0, 0, 0.16), mass=0.2,
+              ashape=(0.1, 0.1))
+
+
+def test_thin_blade_lifts_and_a_block_that_cannot_get_under_does_not():
+    """The 2 mm blade slides under the pancake and lifts it; a pancake pushed against the wall
+    and not lifted half the way scores 0."""
     assert _run(BLADE)[0] > 2.0
-    assert _run(SPATULA) == (0.0, "")
+    assert _run(BLOCK) == (0.0, "")
 
 
 def test_grasp_part_does_not_touch_the_pancake():
