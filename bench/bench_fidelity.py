@@ -27,8 +27,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import re
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -101,7 +101,7 @@ def sim_task(table, task, ratings, sim_dir) -> dict:
     runs = runs[runs.index.isin(table.index)]
     if runs.empty or (runs["cloud"] != table.loc[runs.index, "cloud"]).any():
         sys.exit(f"bench_fidelity: {path} does not hold runs of these p-tools")
-    entry = task_entry(runs, table.loc[runs.index, "cloud"].to_numpy(), ratings, task)
+    entry = task_entry(runs, runs["cloud"].to_numpy(), ratings, task)
     entry["source"] = str(path)
     return entry
 
@@ -137,8 +137,7 @@ def main(argv=None) -> dict:
     ratings = toolweb_ratings(ROOT / "data" / "raw" / "toolweb", ROOT / "data" / "labels")
     report = {"n_ptools": int(len(table)), "n_tools": int(table.cloud.nunique()),
               "trials": None if args.from_sim else args.trials, "from_sim": args.from_sim,
-              "seed": args.seed,
-              "workers": args.workers, "cpu_count": os.cpu_count(),
+              "seed": args.seed, "workers": args.workers, "cpu_count": os.cpu_count(),
               "load_avg_1min_before": round(os.getloadavg()[0], 2), "tasks": {}}
     for task in args.tasks:
         if args.from_sim:
