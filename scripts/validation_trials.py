@@ -10,10 +10,13 @@ mean over folds of each fold's pooled figure, as the stage reports it):
 * the value a tool gets: the highest mean minus k standard deviations over its candidates
   (``lcb<k>``), rated by the training folds' thresholds, or by thresholds calibrated on the
   chain's own output (``chain<k>``: the training tools' values so obtained against their labels;
-  ``chain0`` is the committed rule), or by such thresholds that give every rating to at least
-  one training tool (``reach<k>``: ``calibrate_thresholds(min_per_rating=1)``);
+  ``chain0 clip`` is the committed rule), or by such thresholds that give every rating to at
+  least one training tool (``reach<k>``: ``calibrate_thresholds(min_per_rating=1)``);
 * with ``clip`` in the variant's name, each candidate's mean clipped to the task score's
-  physical range (`SCORE_RANGE` of its world) before the choice.
+  physical range (`SCORE_RANGE` of its world) before the choice;
+* with ``s<s>`` in its name (k = 0, not clipped), only the candidates inside the task
+  function's support count: predictive std at most s times the prior's (signal and noise); a
+  held-out tool with none is given the training folds' constant rating.
 
 The held-out tools' candidates are the candidates stage's (``data/candidates``: every ToolWeb
 cloud assessed as a test scan), so a trial costs the fold task functions' fits only.
@@ -41,6 +44,7 @@ from ptool.sim.run import task_module
 
 ROOT = Path(__file__).resolve().parents[1]
 KS = (0.0, 0.5, 1.0, 2.0, 3.0, 5.0)
+SUPPORTS = (0.7, 0.8, 0.9, 0.95, 0.98)
 
 
 def predictions(gp, table: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
@@ -60,17 +64,23 @@ def fold_ratings(task, data, fold_of, fold, cands, fit_size, seed, gp_params,
     low, high = task_module(task).SCORE_RANGE
     means = {False: {t: m for t, (m, _) in pred.items()},
              True: {t: np.clip(m, low, high) for t, (m, _) in pred.items()}}
+    prior = np.sqrt(gp.signal_variance_ + gp.noise_variance_)
     rows = []
-    for clip, k in product((False, True), KS):
-        chosen = {t: float((means[clip][t] - k * s).max()) for t, (_, s) in pred.items()}
+    variants = [(clip, k, np.inf) for clip, k in product((False, True), KS)]
+    variants += [(False, 0.0, s) for s in SUPPORTS]
+    for clip, k, support in variants:
+        chosen = {t: float((means[clip][t] - k * s)[s <= support * prior].max())
+                  for t, (_, s) in pred.items() if (s <= support * prior).any()}
         train_values = {t: np.array([v]) for t, v in chosen.items() if t in train}
         train_labels = {t: int(labels[t]) for t in train_values}
         chain, reach = (calibrate_thresholds(train_values, train_labels, steps=steps,
                                              min_per_rating=m).thresholds for m in (0, 1))
         for tool in sorted(set(labels.index) - train):
             row = {"task": task, "fold": fold, "tool": tool, "k": k, "clip": clip,
-                   "truth": int(labels[tool]), "constant": constant, "lcb": 1, "chain": 1,
-                   "reach": 1}
+                   "support": support, "truth": int(labels[tool]), "constant": constant,
+                   "lcb": 1, "chain": 1, "reach": 1}
+            if tool in pred and tool not in chosen:  # no candidate in the task function's support
+                row |= {"lcb": constant, "chain": constant, "reach": constant}
             if tool in chosen:
                 v = [chosen[tool]]
                 row |= {"lcb": int(ratings_from_thresholds(v, cal.thresholds)[0]),
@@ -82,12 +92,14 @@ def fold_ratings(task, data, fold_of, fold, cands, fit_size, seed, gp_params,
 
 def summary(rows: pd.DataFrame) -> pd.DataFrame:
     """Metric 1 per (floor, rule) and task, and pooled (mean over folds)."""
-    long = rows.melt(id_vars=["floor", "task", "fold", "tool", "k", "clip", "truth"],
+    long = rows.melt(id_vars=["floor", "task", "fold", "tool", "k", "clip", "support", "truth"],
                      value_vars=["lcb", "chain", "reach", "constant"], var_name="rule", value_name="rating")
     long["variant"] = np.where(long.rule == "constant", "constant",
                                long.rule + long.k.map("{:g}".format)
-                               + np.where(long["clip"], " clip", ""))
-    long = long[(long.rule != "constant") | ((long.k == 0) & ~long["clip"])]
+                               + np.where(long["clip"], " clip", "")
+                               + long.support.map(lambda s: "" if np.isinf(s) else f" s{s:g}"))
+    long = long[(long.rule != "constant") | ((long.k == 0) & ~long["clip"]
+                                             & np.isinf(long.support))]
     score = lambda g: metric1(g.rating, g.truth)                       # noqa: E731
     keys = ["floor", "variant"]
     per_task = long.groupby(keys + ["task"]).apply(score).unstack("task")

@@ -69,18 +69,20 @@ def test_trials_summary_scores_each_rule_and_pools_over_folds():
     from scripts.validation_trials import summary
 
     base = {"floor": 0.01, "tool": "a_1", "constant": 2}
-    rows = pd.DataFrame([base | {"task": t, "fold": f, "k": k, "clip": clip, "truth": 1,
-                                 "lcb": 1 + (k > 0), "chain": 1 if clip or not f else 4,
-                                 "reach": 3}
-                         for t in ("t1", "t2") for f in (0, 1) for k in (0.0, 1.0)
-                         for clip in (False, True)])
-    table = summary(rows).loc[0.01]
+    rows = [base | {"task": t, "fold": f, "k": k, "clip": clip, "support": np.inf, "truth": 1,
+                    "lcb": 1 + (k > 0), "chain": 1 if clip or not f else 4, "reach": 3}
+            for t in ("t1", "t2") for f in (0, 1) for k in (0.0, 1.0) for clip in (False, True)]
+    rows += [base | {"task": t, "fold": f, "k": 0.0, "clip": False, "support": 0.9, "truth": 1,
+                     "lcb": 2, "chain": 2, "reach": 2} for t in ("t1", "t2") for f in (0, 1)]
+    table = summary(pd.DataFrame(rows)).loc[0.01]
     assert table.loc["lcb0", "pooled"] == 1.0 and table.loc["lcb1", "t1"] == pytest.approx(8 / 9, abs=1e-3)
     assert table.loc["chain0", "pooled"] == pytest.approx(0.5)       # one fold right, one wrong
     assert table.loc["chain0 clip", "pooled"] == 1.0                 # the clipped rule: both right
     assert table.loc["constant", "t2"] == pytest.approx(8 / 9, abs=1e-3)
     assert table.loc["reach1", "pooled"] == pytest.approx(5 / 9, abs=1e-3)  # 3 for a 1
-    assert len(table) == 13                      # 3 rules x 2 k x clipped or not, and the constant
+    assert table.loc["chain0 s0.9", "pooled"] == pytest.approx(8 / 9, abs=1e-3)
+    # 3 rules x 2 k x clipped or not, 3 rules within the support, and the constant
+    assert len(table) == 16
 
 
 def test_chosen_value_is_each_tools_best_predicted_mean():
@@ -89,14 +91,27 @@ def test_chosen_value_is_each_tools_best_predicted_mean():
     rng = np.random.default_rng(2)
     train = random_ptools(30, rng)
     X = train[list(VECTOR_NAMES)].to_numpy()
-    gp = TaskFunction(optimize=False).fit(X, X[:, 0] - X[:, 3])
+    gp = TaskFunction(optimize=False).fit(X, 5.0 + X[:, 0] - X[:, 3])
     scans = random_ptools(12, rng).assign(cloud=["b_1"] * 5 + ["a_1"] * 7)
-    chosen = chosen_values(scans, gp)
+    chosen = chosen_values(scans, gp, "rolling_dough")       # values well inside 0-10
     assert list(chosen.index) == ["a_1", "b_1"]
     mean = gp.predict(scans[list(VECTOR_NAMES)].to_numpy())
     assert chosen.value["b_1"] == pytest.approx(mean[:5].max())
     assert chosen.value["a_1"] == pytest.approx(mean[5:].max())
     assert (chosen["std"] > 0).all()
+
+
+def test_chosen_value_never_leaves_the_score_range():
+    """A task function can extrapolate past what any run scores; the chain's value cannot."""
+    from ptool.learning.gp import TaskFunction
+    from ptool.learning.stage import chosen_values
+    rng = np.random.default_rng(2)
+    X = random_ptools(30, rng)[list(VECTOR_NAMES)].to_numpy()
+    scans = random_ptools(6, rng).assign(cloud=["a_1"] * 3 + ["b_1"] * 3)
+    for y, clipped in ((np.full(30, 4.0), 1.0), (np.full(30, -4.0), 0.0)):
+        gp = TaskFunction(optimize=False).fit(X, y + 0.01 * X[:, 0])
+        assert np.all(np.abs(gp.predict(scans[list(VECTOR_NAMES)].to_numpy())) > 1.0)
+        assert list(chosen_values(scans, gp, "cutting_lasagna").value) == [clipped, clipped]
 
 
 def test_chain_thresholds_separate_the_chosen_values_by_label():

@@ -40,7 +40,7 @@ from ptool.geometry.ptool import MASS_BOUNDS_KG, VECTOR_NAMES, PTool
 from ptool.geometry.segmentation import segment_cloud
 from ptool.io import Cloud, validated
 from ptool.learning.calibration import ratings_from_thresholds
-from ptool.learning.model_files import TaskModel, load_task_model
+from ptool.learning.model_files import TaskModel, load_task_model, score_range
 from ptool.paths import default_models_dir
 from ptool.sim.placement import placement
 from ptool.tasks import TASKS, check_task
@@ -63,7 +63,8 @@ class Assessment:
     ----------
     task : str
     rating : int, 1-4
-    value, std : float, predicted simulation value and the GP's predictive std (task units)
+    value, std : float, predicted simulation value (clipped to the task score's range) and the
+        GP's predictive std (task units)
     ptool : PTool, the chosen p-tool (canonical frame)
     grasp_indices, action_indices : (k,) int, indices into the input points
     grasp_center, grasp_axis, action_center, action_direction : (3,) input-cloud coordinates
@@ -255,10 +256,11 @@ def _extractions(sub: np.ndarray, labelings: list, segmented: int, few: np.ndarr
 def choose(cands: Candidates, model: TaskModel) -> Assessment:
     """The best candidate p-tool for ``model``'s task, and its grasp pose."""
     X = cands.table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
-    value = model.gp.predict(X)                # the std of the chosen p-tool only, below
-    best = int(np.argmax(value))
+    mean = model.gp.predict(X)                 # the std of the chosen p-tool only, below
+    best = int(np.argmax(mean))
     _, std = model.gp.predict(X[best:best + 1], return_std=True)
-    rating = ratings_from_thresholds(value[best:best + 1], model.thresholds)
+    value = float(np.clip(mean[best], *score_range(model.task)))
+    rating = ratings_from_thresholds([value], model.thresholds)
     row = cands.table.iloc[best]
     ptool = cands.ptools[best]
     labels = cands.labelings[int(row.labeling)]
@@ -267,7 +269,7 @@ def choose(cands: Candidates, model: TaskModel) -> Assessment:
     back = rotation.T                                  # p-tool frame -> cloud frame
     to_task = placement(ptool, model.task) @ rotation
     return Assessment(
-        task=model.task, rating=int(rating[0]), value=float(value[best]),
+        task=model.task, rating=int(rating[0]), value=value,
         std=float(std[0]), ptool=ptool,
         grasp_indices=np.flatnonzero(labels == row.grasp_segment),
         action_indices=np.flatnonzero(labels == row.action_segment),

@@ -178,7 +178,7 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
                         settings["scw_ideal_tools"], settings["scw_nu"])
     except PtoolError:  # no training tool rated 4: ScW has nothing to learn from in this fold
         scw = None
-    chosen = chosen_values(scans[scans.cloud.isin(train | set(test))], gp)
+    chosen = chosen_values(scans[scans.cloud.isin(train | set(test))], gp, task)
     chain = chain_calibration(chosen.value, train_labels, settings["threshold_steps"])[0].thresholds
     rows = []
     for tool in test:

@@ -16,6 +16,15 @@ from ptool.learning.calibration import ratings_from_thresholds
 from ptool.learning.gp import TaskFunction
 
 
+def score_range(task: str) -> tuple[float, float]:
+    """(floor, ceiling) of ``task``'s simulated score, in its units (its world's SCORE_RANGE):
+    a task function's value for a tool is clipped to it, as no run can score outside it."""
+    from ptool.sim.run import task_module
+
+    low, high = task_module(task).SCORE_RANGE
+    return float(low), float(high)
+
+
 @dataclass(frozen=True, eq=False)
 class TaskModel:
     """Everything needed to rate p-tools for one task."""

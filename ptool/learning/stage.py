@@ -23,7 +23,7 @@ from ptool.learning.balance import balanced_selection
 from ptool.sim.batch import simulate_many
 from ptool.learning.calibration import Calibration, calibrate_thresholds, ratings_from_thresholds
 from ptool.learning.gp import TaskFunction
-from ptool.learning.model_files import TaskModel
+from ptool.learning.model_files import TaskModel, score_range
 from ptool.geometry.ptool import VECTOR_NAMES
 
 KINDS = ["grasp_kind", "action_kind"]
@@ -149,18 +149,20 @@ def toolweb_fit(gp: TaskFunction, ptools: pd.DataFrame, sim: pd.DataFrame, thres
 
 
 
-def chosen_values(scans: pd.DataFrame, gp: TaskFunction) -> pd.DataFrame:
+def chosen_values(scans: pd.DataFrame, gp: TaskFunction, task: str) -> pd.DataFrame:
     """The chain's choice for each scanned tool, as `ptool.assessment.assess.choose` makes it.
 
     ``scans`` holds candidate p-tools (the 21 `VECTOR_NAMES`) of many tools, ``cloud`` naming
     the tool. Returns one row per tool (index: tool): ``value``, the highest predicted mean
-    over its candidates, and ``std``, the predictive std of that candidate (task units).
+    over its candidates clipped to ``task``'s score range (`score_range`), and ``std``, the
+    predictive std of that candidate (task units).
     """
     X = scans[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     mean = gp.predict(X)
     best = pd.Series(mean).groupby(scans["cloud"].to_numpy()).idxmax()
     _, std = gp.predict(X[best.to_numpy()], return_std=True)
-    return pd.DataFrame({"value": mean[best.to_numpy()], "std": std}, index=best.index)
+    value = np.clip(mean[best.to_numpy()], *score_range(task))
+    return pd.DataFrame({"value": value, "std": std}, index=best.index)
 
 
 def chain_calibration(values: pd.Series, labels: pd.DataFrame,
