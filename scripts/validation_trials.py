@@ -22,6 +22,7 @@ The held-out tools' candidates are the candidates stage's (``data/candidates``: 
 cloud assessed as a test scan), so a trial costs the fold task functions' fits only.
 
     python -m scripts.validation_trials --floors 0.01 3 --out trials.csv
+    python -m scripts.validation_trials --fold-seed 1 --out trials.csv   # another split
 
 (``--threads 1`` when two trials share the machine's two cores.)
 """
@@ -113,6 +114,8 @@ def main():
                         help="length-scale floors to try (default: each task's committed one)")
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--threads", type=int, help="BLAS threads per fit (default: params.yaml's)")
+    parser.add_argument("--fold-seed", type=int,
+                        help="seed of the grouped folds (default: params.yaml's validate.seed)")
     args = parser.parse_args()
     p = load_params("validate", ROOT / "params.yaml")
     learning = load_params("learning", ROOT / "params.yaml")
@@ -121,7 +124,8 @@ def main():
     cands, _ = load_scans(ROOT / p.candidates_dir)
     ptools = pd.read_parquet(ROOT / p.ptools)
     augmented = pd.read_parquet(ROOT / p.augmented)
-    fold_of = grouped_folds(labels.tool.unique(), p.folds, p.seed)
+    fold_seed = p.seed if args.fold_seed is None else args.fold_seed
+    fold_of = grouped_folds(labels.tool.unique(), p.folds, fold_seed)
     rows = []
     for task in p.tasks:
         sim = pd.read_parquet(ROOT / p.sim_dir / f"{task}.parquet")
