@@ -197,7 +197,13 @@ stages:
       - ptool/pipeline/runner.py
       - ptool/progress.py
       - ptool/sim/__init__.py
+      - ptool/sim/cutting.py
+      - ptool/sim/hammering.py
+      - ptool/sim/lifting.py
       - ptool/sim/placement.py
+      - ptool/sim/rolling.py
+      - ptool/sim/run.py
+      - ptool/sim/scooping.py
       - ptool/sim/tool_body.py
       - ptool/sim/world.py
       - ptool/tasks.py
@@ -370,7 +376,13 @@ stages:
       - ptool/reporting/index_page.py
       - ptool/reporting/style.py
       - ptool/sim/__init__.py
+      - ptool/sim/cutting.py
+      - ptool/sim/hammering.py
+      - ptool/sim/lifting.py
       - ptool/sim/placement.py
+      - ptool/sim/rolling.py
+      - ptool/sim/run.py
+      - ptool/sim/scooping.py
       - ptool/sim/tool_body.py
       - ptool/sim/world.py
       - ptool/tasks.py
