@@ -39,9 +39,9 @@ from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, fol
                                          gp_tools, grouped_folds, learning_runs, training_runs)
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
+from ptool.learning.model_files import score_range
 from ptool.learning.stage import gp_settings
 from ptool.pipeline.params import load_params
-from ptool.sim.run import task_module
 
 ROOT = Path(__file__).resolve().parents[1]
 KS = (0.0, 0.5, 1.0, 2.0, 3.0, 5.0)
@@ -62,7 +62,7 @@ def fold_ratings(task, data, fold_of, fold, cands, fit_size, seed, gp_params,
     test = [t for t in labels.index if fold_of.get(t) == fold]
     gp, _ = fit_fold_gp(data, gp_tools(data, test), fit_size, seed, gp_params)
     pred = {t: predictions(gp, table) for t, table in cands.groupby("cloud") if t in labels.index}
-    low, high = task_module(task).SCORE_RANGE
+    low, high = score_range(task)
     means = {False: {t: m for t, (m, _) in pred.items()},
              True: {t: np.clip(m, low, high) for t, (m, _) in pred.items()}}
     prior = np.sqrt(gp.signal_variance_ + gp.noise_variance_)
@@ -70,8 +70,9 @@ def fold_ratings(task, data, fold_of, fold, cands, fit_size, seed, gp_params,
     variants = [(clip, k, np.inf) for clip, k in product((False, True), KS)]
     variants += [(False, 0.0, s) for s in SUPPORTS]
     for clip, k, support in variants:
-        chosen = {t: float((means[clip][t] - k * s)[s <= support * prior].max())
-                  for t, (_, s) in pred.items() if (s <= support * prior).any()}
+        inside = {t: s <= support * prior for t, (_, s) in pred.items()}
+        chosen = {t: float((means[clip][t] - k * s)[inside[t]].max())
+                  for t, (_, s) in pred.items() if inside[t].any()}
         train_values = {t: np.array([v]) for t, v in chosen.items() if t in train}
         train_labels = {t: int(labels[t]) for t in train_values}
         chain, reach = (calibrate_thresholds(train_values, train_labels, steps=steps,
