@@ -61,3 +61,15 @@ def test_grasp_part_does_not_touch_the_pancake():
             assert any(links[k] == owner for k in touching) == (owner == "action")
     finally:
         c.disconnect()
+
+
+def test_jitter_keeps_yaw_and_roll_but_not_pitch():
+    from scipy.spatial.transform import Rotation
+
+    from ptool.sim.placement import jitter_rotation
+
+    for seed in range(20):
+        felt = Rotation.from_matrix(lifting.felt_jitter(np.random.default_rng(seed), 2.0))
+        full = Rotation.from_matrix(jitter_rotation(np.random.default_rng(seed), 2.0))
+        assert abs(felt.as_rotvec()[1]) < 1e-12
+        assert np.allclose(felt.as_rotvec()[[0, 2]], full.as_rotvec()[[0, 2]])

@@ -43,6 +43,10 @@ PyBullet translation and departures:
   authors' formula gives a pancake left on the table 0 to 0.25 by how flat it stayed (flat and
   level: 4 - 3.75), so it ranked the tools that failed the task by how they pushed it; a pancake
   not lifted is the job not done.
+- Departure (issue 13): a jittered trial's rotation keeps its yaw and roll but not its pitch
+  (about y, across the slide; `felt_jitter`).  A person slides a spatula along the pan by
+  feel, its front edge down; a pitch of 1.3 degrees lifts the front of a 22 cm blade 5 mm, above
+  the pancake spheres' centres, which the world scored as a tool that cannot get under.
 - Time step 1/120 s, 10 solver iterations.  Failure: the tool never touched the pancake
   ("no contact"); the tool cannot move at all ("stuck").
 """
@@ -50,6 +54,7 @@ from __future__ import annotations
 
 import numpy as np
 import pybullet as p
+from scipy.spatial.transform import Rotation
 
 from .placement import jitter_rotation, placement
 from .tool_body import ToolGeometry
@@ -139,8 +144,16 @@ def pancake_score(points: np.ndarray, center_z: float, expected_z: float) -> flo
     return max(0.0, 4.0 - (2.0 - f) * (1.0 + tilt / (np.pi / 2)) * max(1.0, abs(dz) / 0.04))
 
 
+def felt_jitter(rng: np.random.Generator, deg: float) -> np.ndarray:
+    """`jitter_rotation` (3, 3) without its pitch: the rotation vector's y component (across
+    the slide) is dropped, as a hand keeps a blade's front edge on the pan by feel."""
+    rotvec = Rotation.from_matrix(jitter_rotation(rng, deg)).as_rotvec()
+    rotvec[1] = 0.0
+    return Rotation.from_rotvec(rotvec).as_matrix()
+
+
 def run(c, geom: ToolGeometry, rng: np.random.Generator, jitter: float = 1.0, visual=False):
-    rot = jitter_rotation(rng, 2.0 * jitter) @ placement(geom, TASK)
+    rot = felt_jitter(rng, 2.0 * jitter) @ placement(geom, TASK)
     act = np.vstack([pc for pc, o in zip(geom.pieces, geom.piece_part) if o == "action"]) @ rot.T
     pan_xy = np.array([0.0, 0.0]) + rng.uniform(-1, 1, 2) * 0.003 * jitter
     r_out = RING_RADII[-1] + SPHERE_R
