@@ -39,8 +39,7 @@ from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, fol
                                          gp_tools, grouped_folds, learning_runs, training_runs)
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
-from ptool.learning.model_files import score_range
-from ptool.learning.stage import gp_settings
+from ptool.learning.stage import gp_settings, score_range
 from ptool.pipeline.params import load_params
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -6,6 +6,7 @@ import numpy as np
 from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_UPPER
 from ptool.learning.gp import TaskFunction
 from ptool.learning.model_files import TaskModel
+from ptool.learning.stage import score_range
 from ptool.tasks import TASKS
 
 
@@ -15,5 +16,5 @@ def small_models(folder: Path, n: int) -> Path:
     X = np.random.default_rng(0).uniform(VECTOR_LOWER, VECTOR_UPPER, (n, 21))
     gp = TaskFunction(optimize=False).fit(X, X[:, 2])
     for task in TASKS:
-        TaskModel(task, gp, (0.1, 0.2, 0.3), X[0], ("superquadric",) * 2).save(folder)
+        TaskModel(task, gp, (0.1, 0.2, 0.3), X[0], ("superquadric",) * 2, score_range(task)).save(folder)
     return folder

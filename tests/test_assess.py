@@ -11,6 +11,7 @@ from ptool import PtoolError
 from ptool.assessment.assess import assess, candidates, clean_points
 from ptool.learning.gp import TaskFunction
 from ptool.learning.model_files import TaskModel, load_task_model
+from ptool.learning.stage import score_range
 from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_UPPER
 
 TASK = "hammering_nail"
@@ -35,7 +36,8 @@ def model():
     relevant = np.full(21, 1e3)
     relevant[[0, 2]] = 3.0
     gp = TaskFunction(optimize=False, length_scale=relevant, noise_variance=1e-4).fit(X, y)
-    return TaskModel(TASK, gp, (0.0, 0.02, 0.05), X[np.argmax(y)], ("superquadric",) * 2)
+    return TaskModel(TASK, gp, (0.0, 0.02, 0.05), X[np.argmax(y)], ("superquadric",) * 2,
+                     score_range(TASK))
 
 
 def test_segmented_hammer_is_held_by_its_handle(model):
@@ -111,6 +113,12 @@ def test_model_files_round_trip_and_corruption_is_refused(model, tmp_path):
     X = np.tile(model.ideal_vector, (3, 1))
     assert_allclose(loaded.predict(X)[0], model.predict(X)[0])
     assert loaded.thresholds == model.thresholds
+    assert loaded.score_range == model.score_range
+    meta = json.loads((tmp_path / f"{TASK}.json").read_text())
+    del meta["score_range"]                               # a model file from before the field
+    (tmp_path / f"{TASK}.json").write_text(json.dumps(meta))
+    with pytest.raises(PtoolError, match="corrupted model file"):
+        load_task_model(TASK, tmp_path)
     (tmp_path / f"{TASK}.json").write_text("{not json")
     with pytest.raises(PtoolError, match="corrupted model file"):
         load_task_model(TASK, tmp_path)

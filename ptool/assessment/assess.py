@@ -40,7 +40,7 @@ from ptool.geometry.ptool import MASS_BOUNDS_KG, VECTOR_NAMES, PTool
 from ptool.geometry.segmentation import segment_cloud
 from ptool.io import Cloud, validated
 from ptool.learning.calibration import ratings_from_thresholds
-from ptool.learning.model_files import TaskModel, load_task_model, score_range
+from ptool.learning.model_files import TaskModel, load_task_model
 from ptool.paths import default_models_dir
 from ptool.sim.placement import placement
 from ptool.tasks import TASKS, check_task
@@ -259,7 +259,7 @@ def choose(cands: Candidates, model: TaskModel) -> Assessment:
     mean = model.gp.predict(X)                 # the std of the chosen p-tool only, below
     best = int(np.argmax(mean))
     _, std = model.gp.predict(X[best:best + 1], return_std=True)
-    value = float(np.clip(mean[best], *score_range(model.task)))
+    value = float(np.clip(mean[best], *model.score_range))
     rating = ratings_from_thresholds([value], model.thresholds)
     row = cands.table.iloc[best]
     ptool = cands.ptools[best]

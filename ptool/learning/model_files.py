@@ -1,8 +1,8 @@
 """A trained task model on disk: ``models/<task>.npz`` (the GP) + ``models/<task>.json``.
 
-The JSON holds the calibrated thresholds that turn a predicted value into a rating 1-4 and the
-task's ideal p-tool (the training p-tool with the highest simulated value), with its part
-kinds. Neither file can run code when loaded.
+The JSON holds the calibrated thresholds that turn a predicted value into a rating 1-4, the
+task score's range (a value is clipped to it), and the task's ideal p-tool (the training p-tool
+with the highest simulated value), with its part kinds. Neither file can run code when loaded.
 """
 import json
 from dataclasses import dataclass
@@ -16,15 +16,6 @@ from ptool.learning.calibration import ratings_from_thresholds
 from ptool.learning.gp import TaskFunction
 
 
-def score_range(task: str) -> tuple[float, float]:
-    """(floor, ceiling) of ``task``'s simulated score, in its units (its world's SCORE_RANGE):
-    a task function's value for a tool is clipped to it, as no run can score outside it."""
-    from ptool.sim.run import task_module
-
-    low, high = task_module(task).SCORE_RANGE
-    return float(low), float(high)
-
-
 @dataclass(frozen=True, eq=False)
 class TaskModel:
     """Everything needed to rate p-tools for one task."""
@@ -34,6 +25,7 @@ class TaskModel:
     thresholds: tuple[float, float, float]
     ideal_vector: np.ndarray            # (21,)
     ideal_kinds: tuple[str, str]        # (grasp kind, action kind)
+    score_range: tuple[float, float]    # (floor, ceiling) of the task's score, its units
 
     def predict(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Predicted values, their standard deviations and ratings for p-tools X (m, 21)."""
@@ -47,7 +39,8 @@ class TaskModel:
         self.gp.save(folder / f"{self.task}.npz")
         meta = {"task": self.task, "thresholds": [float(t) for t in self.thresholds],
                 "ideal_vector": [float(v) for v in self.ideal_vector],
-                "ideal_kinds": list(self.ideal_kinds)}
+                "ideal_kinds": list(self.ideal_kinds),
+                "score_range": [float(v) for v in self.score_range]}
         with atomic_write(folder / f"{self.task}.json") as tmp:
             tmp.write_text(json.dumps(meta, indent=1) + "\n")
 
@@ -65,14 +58,15 @@ def load_task_model(task: str, folder: str | Path) -> TaskModel:
         thresholds = tuple(float(t) for t in meta["thresholds"])
         ideal = np.asarray(meta["ideal_vector"], dtype=np.float64)
         kinds = tuple(str(k) for k in meta["ideal_kinds"])
+        value_range = tuple(float(v) for v in meta["score_range"])
     except (ValueError, KeyError, TypeError) as exc:
         raise PtoolError(f"{meta_path}: corrupted model file ({exc}); re-run the learning "
                          "stage") from exc
     if len(thresholds) != 3 or not np.all(np.diff(thresholds) >= 0) or ideal.shape != (21,) \
-            or len(kinds) != 2:
-        raise PtoolError(f"{meta_path}: corrupted model file (thresholds, ideal p-tool or "
-                         "kinds malformed); re-run the learning stage")
+            or len(kinds) != 2 or len(value_range) != 2 or not value_range[0] < value_range[1]:
+        raise PtoolError(f"{meta_path}: corrupted model file (thresholds, ideal p-tool, "
+                         "kinds or score range malformed); re-run the learning stage")
     gp = TaskFunction.load(folder / f"{task}.npz")
     if gp.n_features_in_ != 21:
         raise PtoolError(f"{folder / f'{task}.npz'}: expects {gp.n_features_in_} inputs, not 21")
-    return TaskModel(task, gp, thresholds, ideal, kinds)
+    return TaskModel(task, gp, thresholds, ideal, kinds, value_range)

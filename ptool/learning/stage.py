@@ -21,9 +21,10 @@ from scipy.stats import spearmanr
 from ptool.errors import PtoolError
 from ptool.learning.balance import balanced_selection
 from ptool.sim.batch import simulate_many
+from ptool.sim.run import task_module
 from ptool.learning.calibration import Calibration, calibrate_thresholds, ratings_from_thresholds
 from ptool.learning.gp import TaskFunction
-from ptool.learning.model_files import TaskModel, score_range
+from ptool.learning.model_files import TaskModel
 from ptool.geometry.ptool import VECTOR_NAMES
 
 KINDS = ["grasp_kind", "action_kind"]
@@ -126,13 +127,21 @@ def balanced_set(first: pd.DataFrame, first_sim: pd.DataFrame, pool: pd.DataFram
     return candidates.iloc[chosen].reset_index(drop=True), ratings[chosen]
 
 
+def score_range(task: str) -> tuple[float, float]:
+    """(floor, ceiling) of ``task``'s simulated score, in its units (its world's SCORE_RANGE):
+    a task function's value for a tool is clipped to it, as no run can score outside it."""
+    low, high = task_module(task).SCORE_RANGE
+    return float(low), float(high)
+
+
 def task_model(task: str, gp: TaskFunction, thresholds, table: pd.DataFrame,
                sim: pd.DataFrame) -> TaskModel:
-    """The model to save: the GP, its thresholds and the best simulated training p-tool."""
+    """The model to save: the GP, its thresholds, the best simulated training p-tool and the
+    task score's range."""
     best = table.iloc[int(np.argmax(training_values(sim.loc[table.index])))]
     return TaskModel(task, gp, tuple(float(t) for t in thresholds),
                      best[list(VECTOR_NAMES)].to_numpy(dtype=np.float64),
-                     (str(best.grasp_kind), str(best.action_kind)))
+                     (str(best.grasp_kind), str(best.action_kind)), score_range(task))
 
 
 def toolweb_fit(gp: TaskFunction, ptools: pd.DataFrame, sim: pd.DataFrame, thresholds) -> dict:
