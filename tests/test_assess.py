@@ -117,7 +117,7 @@ def test_model_files_round_trip_and_corruption_is_refused(model, tmp_path):
     meta = json.loads((tmp_path / f"{TASK}.json").read_text())
     del meta["score_range"]                               # a model file from before the field
     (tmp_path / f"{TASK}.json").write_text(json.dumps(meta))
-    with pytest.raises(PtoolError, match="corrupted model file"):
+    with pytest.raises(PtoolError, match="no score range"):
         load_task_model(TASK, tmp_path)
     (tmp_path / f"{TASK}.json").write_text("{not json")
     with pytest.raises(PtoolError, match="corrupted model file"):

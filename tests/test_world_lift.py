@@ -69,7 +69,9 @@ def test_jitter_keeps_yaw_and_roll_but_not_pitch():
     from ptool.sim.placement import jitter_rotation
 
     for seed in range(20):
-        felt = Rotation.from_matrix(lifting.felt_jitter(np.random.default_rng(seed), 2.0))
-        full = Rotation.from_matrix(jitter_rotation(np.random.default_rng(seed), 2.0))
+        felt_rng, full_rng = np.random.default_rng(seed), np.random.default_rng(seed)
+        felt = Rotation.from_matrix(lifting.felt_jitter(felt_rng, 2.0))
+        full = Rotation.from_matrix(jitter_rotation(full_rng, 2.0))
         assert abs(felt.as_rotvec()[1]) < 1e-12
         assert np.allclose(felt.as_rotvec()[[0, 2]], full.as_rotvec()[[0, 2]])
+        assert felt_rng.random() == full_rng.random()   # a trial's other draws are unchanged

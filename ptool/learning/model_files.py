@@ -59,7 +59,13 @@ def load_task_model(task: str, folder: str | Path) -> TaskModel:
         ideal = np.asarray(meta["ideal_vector"], dtype=np.float64)
         kinds = tuple(str(k) for k in meta["ideal_kinds"])
         value_range = tuple(float(v) for v in meta["score_range"])
-    except (ValueError, KeyError, TypeError) as exc:
+    except KeyError as exc:
+        if exc.args == ("score_range",):
+            raise PtoolError(f"{meta_path}: no score range (a model file from before they held "
+                             f"one); re-run the learning stage (dvc repro learning@{task})") from exc
+        raise PtoolError(f"{meta_path}: corrupted model file ({exc}); re-run the learning "
+                         "stage") from exc
+    except (ValueError, TypeError) as exc:
         raise PtoolError(f"{meta_path}: corrupted model file ({exc}); re-run the learning "
                          "stage") from exc
     if len(thresholds) != 3 or not np.all(np.diff(thresholds) >= 0) or ideal.shape != (21,) \
