@@ -16,5 +16,7 @@ def small_models(folder: Path, n: int) -> Path:
     X = np.random.default_rng(0).uniform(VECTOR_LOWER, VECTOR_UPPER, (n, 21))
     gp = TaskFunction(optimize=False).fit(X, X[:, 2])
     for task in TASKS:
-        TaskModel(task, gp, (0.1, 0.2, 0.3), X[0], ("superquadric",) * 2, score_range(task)).save(folder)
+        model = TaskModel(task, gp, (0.1, 0.2, 0.3), X[0], ("superquadric",) * 2,
+                          score_range(task))
+        model.save(folder)
     return folder
