@@ -178,28 +178,21 @@ stages:
       - data/raw
       - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - ptool/__init__.py
-      - ptool/assessment
+      - ptool/assessment/__init__.py
+      - ptool/assessment/candidates.py
+      - ptool/assessment/scw.py
       - ptool/data/__init__.py
       - ptool/data/labels.py
       - ptool/errors.py
       - ptool/evaluation/__init__.py
-      - ptool/evaluation/rating.py
       - ptool/evaluation/scans.py
       - ptool/geometry
       - ptool/io.py
-      - ptool/learning/__init__.py
-      - ptool/learning/calibration.py
-      - ptool/learning/gp.py
-      - ptool/learning/model_files.py
       - ptool/paths.py
       - ptool/pipeline/__init__.py
       - ptool/pipeline/params.py
       - ptool/pipeline/runner.py
       - ptool/progress.py
-      - ptool/sim/__init__.py
-      - ptool/sim/placement.py
-      - ptool/sim/tool_body.py
-      - ptool/sim/world.py
       - ptool/tasks.py
     params:
       - candidates
@@ -223,6 +216,8 @@ stages:
         - data/augment/toolweb_augmented.parquet
         - data/candidates/toolweb.parquet   # the chain's thresholds
         - ptool/__init__.py
+        - ptool/assessment/__init__.py
+        - ptool/assessment/choice.py
         - ptool/data/__init__.py
         - ptool/data/labels.py
         - ptool/errors.py
@@ -370,7 +365,13 @@ stages:
       - ptool/reporting/index_page.py
       - ptool/reporting/style.py
       - ptool/sim/__init__.py
+      - ptool/sim/cutting.py
+      - ptool/sim/hammering.py
+      - ptool/sim/lifting.py
       - ptool/sim/placement.py
+      - ptool/sim/rolling.py
+      - ptool/sim/run.py
+      - ptool/sim/scooping.py
       - ptool/sim/tool_body.py
       - ptool/sim/world.py
       - ptool/tasks.py

@@ -112,6 +112,14 @@ learning:
   fit_size: 2000
   tolerance: 0.05
   threshold_steps: 100
+  # Per task, how many of a tool's candidates the task function ranks highest are simulated
+  # (trial 0); the best rates the tool and is how it is held (our addition,
+  # ptool.assessment.choice; 0: the task function's first choice and value, the paper's rule).
+  # Chosen on the validate stage's folds, ToolWeb only, from k = 0, 1, 2, 3, 5 (at most 5 so
+  # that an assessment stays quick): the best mean over two splits (python -m
+  # scripts.check_trials, reports/validation/trials_check_seed*.csv).
+  check_candidates: {hammering_nail: 0, lifting_pancake: 0, rolling_dough: 5,
+                     cutting_lasagna: 5, scooping_grains: 1}
   # 1 trial per augmented p-tool (the ToolWeb p-tools keep the simulate stage's 3): 10 000 distinct
   # training p-tools per task in 10 000 runs, so that `make repro` fits in 2 hours on 2 cores.
   trials: 1
@@ -145,6 +153,7 @@ validate:
   scw_ideal_tools: 15
   scw_nu: 0.2
   random_draws: 10000
+  workers: 2             # processes the chosen candidates' checks run in
   seed: 0
 
 evaluate:

@@ -12,9 +12,10 @@ machine may be shared: compare CPU seconds, and wall seconds at a similar load).
 
 ``--profile`` instead runs each scan in this one process and writes
 reports/bench/assess_profile.json: the CPU seconds of each phase (the segmentation sweep, the
-fits of the segmentations' parts, the seed cuts' fits, the GP predictions, the rest), told
-apart by wrapping the functions `ptool.assessment.assess.candidates` calls (a seed cut is an
-extraction on `SEED_POINTS` points; every ToolArtec scan has more).
+fits of the segmentations' parts, the seed cuts' fits, the GP predictions, the simulation
+checks of the chosen candidates, the rest), told apart by wrapping the functions
+`ptool.assessment.assess.assess` calls (a seed cut is an extraction on `SEED_POINTS` points;
+every ToolArtec scan has more).
 
     python -m bench.bench_assess [--workers N] [--profile] [--tools NAME ...]
 """
@@ -32,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import ptool.assessment.assess as assess_module
+import ptool.assessment.candidates as candidates_module
 from ptool.data.labels import load_labels
 from ptool.io import Cloud, load_cloud
 from ptool.learning.model_files import load_task_model
@@ -101,26 +103,32 @@ def run(workers: int, tools: list[str]) -> dict:
 
 
 PHASES = {"segment_cloud": "segmentation_sweep", "_fits": "segmentation_fits",
-          "choose": "gp_prediction"}
+          "choose": "gp_prediction", "check": "simulation_check"}
+MODULES = {"segment_cloud": candidates_module, "_fits": candidates_module,
+           "extract_ptools": candidates_module, "choose": assess_module, "check": assess_module}
 
 
 def profiled(phases: dict):
-    """Wrap the functions `candidates` and `assess` call so their CPU seconds add to ``phases``."""
+    """Wrap the functions `candidates` and `assess` call so their CPU seconds add to ``phases``
+    (``choose``'s without the simulation check it runs)."""
     def wrap(name, function):
         def timed(*args, **kwargs):
-            cpu = time.process_time()
+            cpu, nested = time.process_time(), phases.get("simulation_check", 0.0)
             try:
                 return function(*args, **kwargs)
             finally:
                 phase = PHASES.get(name)
                 if name == "extract_ptools":
-                    seed_cut = len(args[0]) == assess_module.SEED_POINTS
+                    seed_cut = len(args[0]) == candidates_module.SEED_POINTS
                     phase = "seed_cut_fits" if seed_cut else "segmentation_fits"
-                phases[phase] = phases.get(phase, 0.0) + time.process_time() - cpu
+                spent = time.process_time() - cpu
+                if name == "choose":
+                    spent -= phases.get("simulation_check", 0.0) - nested
+                phases[phase] = phases.get(phase, 0.0) + spent
         return timed
 
-    for name in (*PHASES, "extract_ptools"):
-        setattr(assess_module, name, wrap(name, getattr(assess_module, name)))
+    for name, module in MODULES.items():
+        setattr(module, name, wrap(name, getattr(module, name)))
 
 
 def profile(tools: list[str]) -> dict:

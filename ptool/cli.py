@@ -33,7 +33,8 @@ MESH_SAMPLE_POINTS = 20_000
 def _assess(args: argparse.Namespace) -> None:
     import json
 
-    from ptool.assessment.assess import assess, check_mass
+    from ptool.assessment.assess import assess
+    from ptool.assessment.candidates import check_mass
     from ptool.io import check_output, load_cloud, quiet_open3d, sample_surface, save_ply
     from ptool.learning.model_files import load_task_model
     from ptool.paths import default_models_dir
@@ -96,8 +97,10 @@ def category_sizes(params_file: str | Path) -> dict:
 def _describe(a) -> str:
     def v(x):
         return "(" + ", ".join(f"{c:+.3f}" for c in x) + ")"
-    lines = [f"{a.task}: rating {a.rating} (predicted value {a.value:.4g} +- {a.std:.2g}; "
-             f"{a.candidates} p-tools scored)",
+    value = (f"simulated value {a.value:.4g}" if not a.check else
+             f"value {a.value:.4g}, not simulated: {a.check}")
+    lines = [f"{a.task}: rating {a.rating} ({value}; task function's {a.predicted:.4g} +- "
+             f"{a.std:.2g}; {a.candidates} p-tools scored)",
              f"  hold {len(a.grasp_indices)} points around {v(a.grasp_center)} m, axis {v(a.grasp_axis)}",
              f"  action part: {len(a.action_indices)} points at {v(a.action_center)} m, "
              f"facing {v(a.action_direction)}",

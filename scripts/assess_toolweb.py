@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ptool.assessment.assess import candidates, choose
+from ptool.assessment.assess import choose
+from ptool.assessment.candidates import candidates
 from ptool.data.labels import load_labels
 from ptool.errors import PtoolError
 from ptool.geometry.ptool import VECTOR_NAMES

@@ -17,6 +17,6 @@ def small_models(folder: Path, n: int) -> Path:
     gp = TaskFunction(optimize=False).fit(X, X[:, 2])
     for task in TASKS:
         model = TaskModel(task, gp, (0.1, 0.2, 0.3), X[0], ("superquadric",) * 2,
-                          score_range(task))
+                          score_range(task), 0)
         model.save(folder)
     return folder

@@ -1,5 +1,6 @@
 """Assessing a tool: the chosen parts map back onto the input points, the pose is consistent,
 and bad input gives one clear error."""
+import dataclasses
 import json
 
 import numpy as np
@@ -8,11 +9,15 @@ import pytest
 from numpy.testing import assert_allclose
 
 from ptool import PtoolError
-from ptool.assessment.assess import assess, candidates, clean_points
+from ptool.assessment.assess import assess
+from ptool.assessment.choice import UNCHECKED
+from ptool.assessment.candidates import candidates, clean_points
 from ptool.learning.gp import TaskFunction
 from ptool.learning.model_files import TaskModel, load_task_model
 from ptool.learning.stage import score_range
-from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_UPPER
+from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
+from ptool.learning.calibration import ratings_from_thresholds
+from ptool.sim.run import simulate
 
 TASK = "hammering_nail"
 
@@ -37,7 +42,7 @@ def model():
     relevant[[0, 2]] = 3.0
     gp = TaskFunction(optimize=False, length_scale=relevant, noise_variance=1e-4).fit(X, y)
     return TaskModel(TASK, gp, (0.0, 0.02, 0.05), X[np.argmax(y)], ("superquadric",) * 2,
-                     score_range(TASK))
+                     score_range(TASK), 0)
 
 
 def test_segmented_hammer_is_held_by_its_handle(model):
@@ -53,6 +58,53 @@ def test_segmented_hammer_is_held_by_its_handle(model):
     assert 1 <= a.rating <= 4 and a.std >= 0
     assert_allclose(np.linalg.norm(a.quaternion), 1.0)
     json.dumps(a.to_dict())
+
+
+def test_the_best_simulated_of_the_top_candidates_rates_the_tool(model):
+    points, segments = hammer()
+    unchecked = assess(points, 0.5, TASK, segments=segments, models={TASK: model})
+    assert unchecked.check == UNCHECKED and unchecked.value == unchecked.predicted
+    cands = candidates(points, 0.5, segments)
+    X = cands.table[list(VECTOR_NAMES)].to_numpy()
+    order = np.argsort(-model.gp.predict(X), kind="stable")
+    kinds = cands.table[["grasp_kind", "action_kind"]].to_numpy()
+    runs = [simulate(X[i], TASK, seed=0, trials=1, grasp_kind=kinds[i, 0],
+                     action_kind=kinds[i, 1]).value for i in order[:3]]
+    checked = assess(points, 0.5, TASK, segments=segments,
+                     models={TASK: dataclasses.replace(model, check_candidates=3)})
+    assert checked.check == "" and checked.value == np.nanmax(runs)
+    assert_allclose(checked.ptool.to_vector(), X[order[int(np.nanargmax(runs))]])
+    assert checked.rating == ratings_from_thresholds([checked.value], model.thresholds)[0]
+    assert checked.predicted <= unchecked.predicted
+
+
+def test_a_failed_check_scores_the_floor_and_keeps_the_first_choice(monkeypatch):
+    from ptool.assessment import choice as check_module
+    from ptool.sim.run import SimResult
+
+    failed = SimResult(TASK, float("nan"), False, "no contact", (float("nan"),),
+                       ("no contact",), 1)
+    monkeypatch.setattr(check_module, "simulate", lambda *args, **kwargs: failed)
+    table = pd.DataFrame(np.tile(np.asarray(VECTOR_LOWER) + 0.5 * (np.asarray(VECTOR_UPPER)
+                                                                   - VECTOR_LOWER), (3, 1)),
+                         columns=list(VECTOR_NAMES)).assign(grasp_kind="superquadric",
+                                                            action_kind="superquadric")
+    first, result = check_module.checked_choice(table, [0.7, 0.5, 0.2], TASK, 2, 0.0)
+    assert first == 0 and result == (0.0, "simulation failed (no contact)")  # the score's floor
+    with pytest.raises(PtoolError, match="whole number"):
+        check_module.checked_choice(table, [0.7, 0.5, 0.2], TASK, -1, 0.0)
+
+
+def test_checks_do_not_depend_on_the_number_of_processes():
+    from ptool.assessment.choice import check_many
+
+    rng = np.random.default_rng(3)
+    table = pd.DataFrame(rng.uniform(VECTOR_LOWER, VECTOR_UPPER, (3, 21)),
+                         columns=list(VECTOR_NAMES), index=[7, 3, 5])
+    table[["grasp_kind", "action_kind"]] = "superquadric"
+    one, two = (check_many(table, TASK, 0.0, workers=w) for w in (1, 2))
+    pd.testing.assert_frame_equal(one, two)
+    assert list(one.index) == [7, 3, 5]
 
 
 def test_unsegmented_cloud_in_millimetres_is_converted_and_seeded(model):
@@ -114,10 +166,18 @@ def test_model_files_round_trip_and_corruption_is_refused(model, tmp_path):
     assert_allclose(loaded.predict(X)[0], model.predict(X)[0])
     assert loaded.thresholds == model.thresholds
     assert loaded.score_range == model.score_range
+    assert loaded.check_candidates == model.check_candidates
     meta = json.loads((tmp_path / f"{TASK}.json").read_text())
-    del meta["score_range"]                               # a model file from before the field
-    (tmp_path / f"{TASK}.json").write_text(json.dumps(meta))
-    with pytest.raises(PtoolError, match="no score range"):
+    for key in ("score_range", "check_candidates"):           # a model file from before the field
+        (tmp_path / f"{TASK}.json").write_text(json.dumps({k: v for k, v in meta.items()
+                                                           if k != key}))
+        with pytest.raises(PtoolError, match=f"no {key.replace('_', ' ')}"):
+            load_task_model(TASK, tmp_path)
+    (tmp_path / f"{TASK}.json").write_text(json.dumps(meta | {"check_candidates": -1}))
+    with pytest.raises(PtoolError, match="corrupted model file"):
+        load_task_model(TASK, tmp_path)
+    (tmp_path / f"{TASK}.json").write_text("[1, 2]")
+    with pytest.raises(PtoolError, match="corrupted model file"):
         load_task_model(TASK, tmp_path)
     (tmp_path / f"{TASK}.json").write_text("{not json")
     with pytest.raises(PtoolError, match="corrupted model file"):

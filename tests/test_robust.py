@@ -175,10 +175,10 @@ def test_one_failed_task_keeps_the_others_ratings(tmp_path, models, monkeypatch)
     good = {r["task"]: r for r in predict._assess_one(item)[0]}
     real_choose = predict.choose
 
-    def choose(cands, model):
+    def choose(cands, model, seed):
         if model.task == "rolling_dough":
             raise PtoolError("no p-tool fits this task")
-        return real_choose(cands, model)
+        return real_choose(cands, model, seed)
 
     monkeypatch.setattr(predict, "choose", choose)
     rows = {r["task"]: r for r in predict._assess_one(item)[0]}

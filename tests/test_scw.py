@@ -52,7 +52,7 @@ def test_svm_scores_ideal_shapes_above_others():
 
 def test_scw_descriptors_need_segments_and_match_the_tool_descriptors():
     from ptool.errors import PtoolError
-    from ptool.evaluation.rating import scw_descriptors
+    from ptool.assessment.scw import scw_descriptors
     from ptool.io import Cloud
 
     points, normals, segments = two_part_tool(0.03, 0)

@@ -43,15 +43,20 @@ def test_declared_code_covers_every_module_the_stage_runs(name):
     assert not unused, f"stage {name} declares code it never runs: {unused}"
 
 
+def declaring(path: str) -> set[str]:
+    """The stages that declare ``path`` (or a folder holding it)."""
+    return {name for name, stage in stages().items()
+            if any(Path(d) == Path(path) or Path(d) in Path(path).parents for d in stage["deps"])}
+
+
 def test_a_change_to_learning_code_reaches_only_the_stages_that_learn_or_assess():
-    touched = {name for name, stage in stages().items()
-               if any(Path(d) == Path("ptool/learning/gp.py") or Path(d) in
-                      Path("ptool/learning/gp.py").parents for d in stage["deps"])}
-    assert touched == {"candidates", "learning", "validate", "evaluate"}  # assess loads models
+    assert declaring("ptool/learning/gp.py") == {"learning", "validate", "evaluate"}
+
+
+def test_a_world_reaches_the_stages_that_simulate_or_check_but_not_the_candidates():
+    assert declaring("ptool/sim/scooping.py") == {"simulate", "learning", "validate", "evaluate"}
 
 
 def test_a_change_to_calibration_reaches_no_simulation():
-    calibration = Path("ptool/learning/calibration.py")
-    for name in ("simulate", "datasets", "ptools", "testsets", "augment"):
-        assert not any(Path(d) == calibration or Path(d) in calibration.parents
-                       for d in stages()[name]["deps"]), name
+    assert not declaring("ptool/learning/calibration.py") & {"simulate", "datasets", "ptools",
+                                                             "testsets", "augment"}

@@ -67,7 +67,8 @@ def test_balanced_set_and_model():
     chosen, ratings = balanced_set(first, first_sim, pool, gp, thresholds, 80, seed=0)
     assert len(chosen) == 80 and np.bincount(ratings, minlength=5)[1:].min() >= 5
     assert len(chosen.merge(first, on=list(VECTOR_NAMES))) > 0  # simulated p-tools come first
-    model = task_model("hammering_nail", gp, thresholds, first, first_sim)
+    model = task_model("hammering_nail", gp, thresholds, first, first_sim, 1)
+    assert model.check_candidates == 1
     np.testing.assert_allclose(model.ideal_vector, first.iloc[int(np.argmax(y))][list(VECTOR_NAMES)].to_numpy(dtype=float))
 
 

@@ -87,31 +87,60 @@ def test_trials_summary_scores_each_rule_and_pools_over_folds():
 
 def test_chosen_value_is_each_tools_best_predicted_mean():
     from ptool.learning.gp import TaskFunction
-    from ptool.learning.stage import chosen_values
+    from ptool.assessment.choice import chosen_values
     rng = np.random.default_rng(2)
     train = random_ptools(30, rng)
     X = train[list(VECTOR_NAMES)].to_numpy()
     gp = TaskFunction(optimize=False).fit(X, 5.0 + X[:, 0] - X[:, 3])
     scans = random_ptools(12, rng).assign(cloud=["b_1"] * 5 + ["a_1"] * 7)
-    chosen = chosen_values(scans, gp, "rolling_dough")       # values well inside 0-10
+    chosen = chosen_values(scans, gp, "rolling_dough", 0, (0.0, 10.0))    # values well inside 0-10
     assert list(chosen.index) == ["a_1", "b_1"]
     mean = gp.predict(scans[list(VECTOR_NAMES)].to_numpy())
     assert chosen.value["b_1"] == pytest.approx(mean[:5].max())
     assert chosen.value["a_1"] == pytest.approx(mean[5:].max())
     assert (chosen["std"] > 0).all()
+    assert (chosen.value == chosen.predicted).all() and (chosen.check != "").all()
+    assert mean[chosen.candidate["b_1"]] == pytest.approx(mean[:5].max())
+
+
+def test_the_chain_rates_the_best_simulated_of_the_top_ranked_candidates(monkeypatch):
+    from ptool.assessment import choice
+    from ptool.learning.gp import TaskFunction
+    rng = np.random.default_rng(2)
+    train = random_ptools(30, rng)
+    X = train[list(VECTOR_NAMES)].to_numpy()
+    gp = TaskFunction(optimize=False).fit(X, 5.0 + X[:, 0] - X[:, 3])
+    scans = random_ptools(6, rng).assign(cloud=["a_1"] * 3 + ["b_1"] * 3)
+    simulated = pd.Series([1.0, 7.0, 9.0, np.nan, 2.0, 3.0], index=scans.index)  # 3: failed
+
+    def check_many(table, task, floor, seed, workers):
+        assert len(table) == 4 and workers == 2               # the top 2 of each tool
+        value = simulated[table.index]
+        return pd.DataFrame({"value": value.fillna(floor),    # a failed run: the floor
+                             "reason": np.where(value.isna(), "simulation failed", "")},
+                            index=table.index)
+
+    monkeypatch.setattr(choice, "check_many", check_many)
+    mean = gp.predict(scans[list(VECTOR_NAMES)].to_numpy())
+    chosen = choice.chosen_values(scans, gp, "rolling_dough", 2, (0.0, 10.0), workers=2)
+    for tool, rows in (("a_1", [0, 1, 2]), ("b_1", [3, 4, 5])):
+        top = [rows[i] for i in np.argsort(-mean[rows], kind="stable")[:2]]
+        best = max((i for i in top if np.isfinite(simulated[i])), key=lambda i: simulated[i])
+        assert chosen.candidate[tool] == best and chosen.value[tool] == simulated[best]
+        assert chosen.predicted[tool] == pytest.approx(mean[best]) and chosen.check[tool] == ""
 
 
 def test_chosen_value_never_leaves_the_score_range():
     """A task function can extrapolate past what any run scores; the chain's value cannot."""
     from ptool.learning.gp import TaskFunction
-    from ptool.learning.stage import chosen_values
+    from ptool.assessment.choice import chosen_values
     rng = np.random.default_rng(2)
     X = random_ptools(30, rng)[list(VECTOR_NAMES)].to_numpy()
     scans = random_ptools(6, rng).assign(cloud=["a_1"] * 3 + ["b_1"] * 3)
     for y, clipped in ((np.full(30, 4.0), 1.0), (np.full(30, -4.0), 0.0)):
         gp = TaskFunction(optimize=False).fit(X, y + 0.01 * X[:, 0])
         assert np.all(np.abs(gp.predict(scans[list(VECTOR_NAMES)].to_numpy())) > 1.0)
-        assert list(chosen_values(scans, gp, "cutting_lasagna").value) == [clipped, clipped]
+        assert list(chosen_values(scans, gp, "cutting_lasagna", 0, (0.0, 1.0)).value) == [clipped, clipped]
 
 
 def test_chain_thresholds_separate_the_chosen_values_by_label():

@@ -1,59 +1,28 @@
 """Assess a new tool for a task: its rating, and where and how a robot should hold it.
 
-Pipeline (paper, Section V): clean the cloud (millimetres are detected and converted; very
-large clouds are downsampled), build candidate segmentations (the given segments, the best
-automatic segmentations, and `SEED_CUTS` seed segmentations), extract every p-tool of every
-candidate, score them all with the task function, keep the best. Its part segments give the
-points to grasp and the points that act; its cloud -> p-tool transform and the task frame give
-the pose.
-
-Departure from the authors: their 10 seeds are fits constrained to +-20 % of the task's ideal
-p-tool grown around seed points. Here each of the `SEED_CUTS` seeds is a plane across the
-cloud's main axis (at evenly spaced quantiles) splitting it into a grasp side and an action
-side, both fitted freely; the ideal p-tool is kept in the model file for reference. This gives
-the same benefit (p-tools for clouds the segmenter cuts badly, or not at all) with no
-task-specific fitting. A seed p-tool is kept only when both its parts fit at least as well as
-the worst part of the segmentations' p-tools, so a cut through a head does not become a
-"handle" (a cut stops being fitted once one of its parts fits worse).
-
-Speed (the candidates are the same whatever the number of processes): the fits run in a
-pool of ``workers`` processes, first the part of each seed cut that is always fitted (while
-this process builds the supervoxels), then the sweep's segments, the segmentations' segments
-(one shared by several segmentations fitted once), and the rest of the seed cuts, a cut
-given up once one of its parts fits too badly to be kept.
+Pipeline (paper, Section V): every candidate p-tool of the cloud (`ptool.assessment.candidates`)
+is scored by the task function and the best kept. Its part segments give the points to grasp
+and the points that act; its cloud -> p-tool transform and the task frame give the pose. Our
+addition: the candidates the task function ranks highest (the model file's
+``check_candidates``; 0 for the paper's rule) are simulated in the task's world, and the tool
+is rated by, and held as, the one that does best (`ptool.assessment.choice`).
 """
 import warnings
-from concurrent.futures import ProcessPoolExecutor
-from contextlib import nullcontext
 from dataclasses import dataclass, field
-from functools import partial
 
 import numpy as np
-import pandas as pd
-from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from ptool.assessment.candidates import Candidates, candidates
+from ptool.assessment.choice import checked_choice
 from ptool.errors import PtoolError
-from ptool.geometry.extraction import (REORIENT_TOLERANCE, cloud_to_ptool, extract_ptools,
-                                       fit_key, fit_segment, segment_samples)
-from ptool.geometry.ptool import MASS_BOUNDS_KG, VECTOR_NAMES, PTool
-from ptool.geometry.segmentation import segment_cloud
-from ptool.io import Cloud, validated
+from ptool.geometry.extraction import cloud_to_ptool
+from ptool.geometry.ptool import VECTOR_NAMES, PTool
 from ptool.learning.calibration import ratings_from_thresholds
 from ptool.learning.model_files import TaskModel, load_task_model
 from ptool.paths import default_models_dir
 from ptool.sim.placement import placement
 from ptool.tasks import TASKS, check_task
-
-MAX_POINTS = 20_000          # points kept for segmentation and fitting
-MAX_SEGMENTATIONS = 3        # automatic segmentations tried, best first
-SEED_CUTS = 10
-SEED_POINTS = 800            # points a seed segmentation is fitted on (coarse alternatives)
-MIN_POINTS = 10
-MIN_WIDTH_M = 1e-4           # rms distance from the main axis below which the points are a line
-MAX_EXTENT_M = 3.0           # a tool longer than this is in centimetres or millimetres
-CM_EXTENT = 60.0             # ... in centimetres up to this many units, else millimetres
-
 
 @dataclass(frozen=True, eq=False)
 class Assessment:
@@ -63,8 +32,11 @@ class Assessment:
     ----------
     task : str
     rating : int, 1-4
-    value, std : float, predicted simulation value (clipped to the task score's range) and the
-        GP's predictive std (task units)
+    value : float, the value rated: the chosen p-tool's simulated value (task units), or
+        ``predicted`` where it was not simulated (``check`` says why)
+    predicted, std : float, the task function's value of the chosen p-tool (clipped to the
+        task score's range) and its predictive std (task units)
+    check : str, "" when ``value`` is simulated, else the reason it is not
     ptool : PTool, the chosen p-tool (canonical frame)
     grasp_indices, action_indices : (k,) int, indices into the input points
     grasp_center, grasp_axis, action_center, action_direction : (3,) input-cloud coordinates
@@ -79,7 +51,9 @@ class Assessment:
     task: str
     rating: int
     value: float
+    predicted: float
     std: float
+    check: str
     ptool: PTool
     grasp_indices: np.ndarray
     action_indices: np.ndarray
@@ -100,7 +74,8 @@ class Assessment:
     def to_dict(self) -> dict:
         """Every field as JSON-ready numbers and lists (SI units)."""
         return {"task": self.task, "rating": int(self.rating), "value": float(self.value),
-                "std": float(self.std), "ptool": [float(v) for v in self.ptool.to_vector()],
+                "predicted": float(self.predicted), "std": float(self.std),
+                "check": self.check, "ptool": [float(v) for v in self.ptool.to_vector()],
                 "ptool_kinds": [self.ptool.grasp.kind, self.ptool.action.kind],
                 "grasp_indices": self.grasp_indices.tolist(),
                 "action_indices": self.action_indices.tolist(),
@@ -111,156 +86,20 @@ class Assessment:
                 "notes": list(self.notes)}
 
 
-@dataclass(frozen=True, eq=False)
-class Candidates:
-    """Every p-tool of a cloud: the table (`extraction.TABLE_COLUMNS` + ``labeling``), the
-    point labels of each candidate segmentation on the input points, and input notes."""
-
-    table: pd.DataFrame
-    ptools: tuple
-    labelings: list
-    points: np.ndarray
-    notes: tuple
-
-
-def clean_points(cloud_or_points, name: str = "cloud") -> tuple[np.ndarray, list[str]]:
-    """Validated (n, 3) points in metres, and notes on any conversion applied."""
-    points = cloud_or_points.points if isinstance(cloud_or_points, Cloud) else cloud_or_points
-    points = validated(Cloud(np.asarray(points, dtype=np.float64)), name).points
-    if len(points) < MIN_POINTS:
-        raise PtoolError(f"{name}: {len(points)} points; a tool needs at least {MIN_POINTS}")
-    extent = float(np.ptp(points, axis=0).max())
-    if extent < 1e-4:
-        raise PtoolError(f"{name}: all points coincide (extent {extent:.2g} m); not a tool")
-    notes = []
-    if extent > MAX_EXTENT_M:
-        if extent / 1000 > MAX_EXTENT_M:
-            raise PtoolError(f"{name}: the cloud is {extent:.3g} units long, too large even in "
-                             "millimetres; give coordinates in metres")
-        unit, factor = ("centimetres", 100.0) if extent <= CM_EXTENT else ("millimetres", 1000.0)
-        points = points / factor
-        notes.append(f"coordinates look like {unit} (extent {extent:.4g}); divided by {factor:g}")
-    across = np.linalg.svd(points - points.mean(0), compute_uv=False)[1] / np.sqrt(len(points))
-    if across < MIN_WIDTH_M:  # a sheet is a tool (see segmentation.orient_away); a line is not
-        raise PtoolError(f"{name}: all points lie on one line ({across:.2g} m across it); a tool "
-                         "needs some width: give a scan of its surface")
-    return points, notes
-
-
-def check_mass(mass_kg: float) -> float:
-    """The mass as float, or `PtoolError` when it is outside the p-tools' range."""
-    lo, hi = MASS_BOUNDS_KG
-    if not (np.isfinite(mass_kg) and lo <= mass_kg <= hi):
-        raise PtoolError(f"mass {mass_kg} kg is outside [{lo}, {hi}] kg, the range of the "
-                         "training tools; give the tool's mass in kilograms")
-    return float(mass_kg)
-
-
-def seed_cuts(points: np.ndarray, n: int = SEED_CUTS) -> list[np.ndarray]:
-    """``n`` two-segment labelings (n,) of ``points``: planes across the main axis."""
-    centred = points - points.mean(axis=0)
-    axis = np.linalg.svd(centred, full_matrices=False)[2][0]
-    along = centred @ axis
-    cuts = np.quantile(along, np.linspace(0.1, 0.9, n))
-    return [(along > c).astype(np.int64) for c in cuts]
-
-
-def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
-               name: str = "cloud", workers: int = 1) -> Candidates:
-    """All candidate p-tools of a cloud (see the module docstring), fitted in ``workers``
-    processes (1: this process; the result does not depend on it)."""
-    points, notes = clean_points(cloud_or_points, name)
-    normals = None
-    if isinstance(cloud_or_points, Cloud):
-        segments = cloud_or_points.segments if segments is None else segments
-        normals = cloud_or_points.normals
-    mass_kg = check_mass(mass_kg)
-    rng = np.random.default_rng(seed)
-    keep = np.sort(rng.choice(len(points), MAX_POINTS, replace=False)) \
-        if len(points) > MAX_POINTS else np.arange(len(points))
-    if len(keep) < len(points):
-        notes.append(f"downsampled {len(points)} points to {len(keep)} for fitting")
-    sub = points[keep]
-    labelings = []
-    if segments is not None:
-        segments = np.asarray(segments)
-        if segments.shape != (len(points),):
-            raise PtoolError(f"{name}: segments has shape {segments.shape}, expected ({len(points)},)")
-        labelings.append(segments[keep])
-    cuts = seed_cuts(sub)
-    few = np.sort(rng.permutation(len(sub))[:SEED_POINTS])
-    with ProcessPoolExecutor(workers) if workers > 1 else nullcontext() as executor:
-        early = _first_parts(sub[few], [labels[few] for labels in cuts], seed, executor)
-        if segments is None:
-            found = segment_cloud(sub, None if normals is None else normals[keep], seed=seed,
-                                  executor=executor)[:MAX_SEGMENTATIONS]
-            labelings += [s.labels for s in found]
-            if np.isinf(found[0].threshold):
-                notes.append("no automatic segmentation passed the fit-error filter; using the "
-                             "best-fitting one")
-        segmented = len(labelings)
-        labelings += cuts
-        extractions = _extractions(sub, labelings, segmented, few, mass_kg, seed, name, executor,
-                                   early)
-    tables = [e.table.assign(labeling=k) for k, e in enumerate(extractions) if len(e.table)]
-    if not tables:
-        raise PtoolError(f"{name}: no segment of the cloud could be fitted; is it a tool scan?")
-    table = pd.concat(tables, ignore_index=True)
-    nearest = cKDTree(sub).query(points)[1]
-    full = [labels[nearest] for labels in labelings]
-    if segments is not None:
-        full[0] = segments                       # the user's own segments, point for point
-    return Candidates(table, tuple(p for e in extractions for p in e.ptools), full, points,
-                      tuple(notes))
-
-
-def _fits(point_sets: list, seed: int, executor) -> dict:
-    """`extract_ptools`'s cache for segments' (m, 3) points: each distinct set fitted once,
-    largest first, in ``executor`` (None: this process)."""
-    unique = {fit_key(p, seed, REORIENT_TOLERANCE): p for p in point_sets}
-    keys = sorted(unique, key=lambda k: -len(unique[k]))
-    mapper = map if executor is None else executor.map
-    return dict(zip(keys, mapper(fit_segment, [unique[k] for k in keys], [seed] * len(keys))))
-
-
-def _first_parts(points: np.ndarray, cuts: list, seed: int, executor) -> dict:
-    """Futures of `fit_segment` by `fit_key` for the part of each seed cut (n,) of ``points``
-    (n, 3) that `extract_ptools` fits first (every cut fits it), submitted at once so that the
-    pool fits them while this process segments the cloud; none without a pool."""
-    if executor is None:
-        return {}
-    firsts = [next(iter(segment_samples(points, labels, seed).values())) for labels in cuts]
-    return {fit_key(p, seed, REORIENT_TOLERANCE): executor.submit(fit_segment, p, seed)
-            for p in firsts}
-
-
-def _extractions(sub: np.ndarray, labelings: list, segmented: int, few: np.ndarray,
-                 mass_kg: float, seed: int, name: str, executor, early: dict) -> list:
-    """`extract_ptools` of each labeling of ``sub`` (m, 3): the first ``segmented`` on every
-    point, a segment they share fitted once; the seed cuts on ``sub[few]``, keeping only the
-    p-tools whose parts fit as well as the segmentations' worst part, their first parts
-    taken from ``early`` (see `_first_parts`)."""
-    samples = [segment_samples(sub, labels, seed) for labels in labelings[:segmented]]
-    cache = _fits([p for s in samples for p in s.values()], seed, executor)
-    found = [extract_ptools(sub, labels, mass_kg, seed=seed, name=name, cache=cache)
-             for labels in labelings[:segmented]]
-    worst = max((e.table[["grasp_error", "action_error"]].to_numpy().max()
-                 for e in found if len(e.table)), default=np.inf)
-    cut = partial(extract_ptools, mass_kg=mass_kg, seed=seed, name=name, max_error=worst,
-                  cache={key: future.result() for key, future in early.items()})
-    cuts = labelings[segmented:]
-    mapper = map if executor is None else executor.map
-    return found + list(mapper(cut, [sub[few]] * len(cuts), [labels[few] for labels in cuts]))
-
-
-def choose(cands: Candidates, model: TaskModel) -> Assessment:
-    """The best candidate p-tool for ``model``'s task, and its grasp pose."""
+def choose(cands: Candidates, model: TaskModel, seed: int = 0, workers: int = 1) -> Assessment:
+    """The candidate p-tool ``model``'s task is rated by, its rating and its grasp pose: of the
+    ``model.check_candidates`` candidates the task function ranks highest, the one that does
+    best in simulation (`ptool.assessment.choice`; runs seeded from ``seed``, in ``workers``
+    processes)."""
     X = cands.table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     mean = model.gp.predict(X)                 # the std of the chosen p-tool only, below
-    best = int(np.argmax(mean))
+    order = np.argsort(-mean, kind="stable")
+    predicted = np.clip(mean[order], *model.score_range)
+    first, checked = checked_choice(cands.table.iloc[order], predicted, model.task,
+                                    model.check_candidates, model.score_range[0], seed, workers)
+    best = int(order[first])
     _, std = model.gp.predict(X[best:best + 1], return_std=True)
-    value = float(np.clip(mean[best], *model.score_range))
-    rating = ratings_from_thresholds([value], model.thresholds)
+    rating = ratings_from_thresholds([checked.value], model.thresholds)
     row = cands.table.iloc[best]
     ptool = cands.ptools[best]
     labels = cands.labelings[int(row.labeling)]
@@ -269,8 +108,9 @@ def choose(cands: Candidates, model: TaskModel) -> Assessment:
     back = rotation.T                                  # p-tool frame -> cloud frame
     to_task = placement(ptool, model.task) @ rotation
     return Assessment(
-        task=model.task, rating=int(rating[0]), value=value,
-        std=float(std[0]), ptool=ptool,
+        task=model.task, rating=int(rating[0]), value=checked.value,
+        predicted=float(predicted[first]),
+        std=float(std[0]), check=checked.reason, ptool=ptool,
         grasp_indices=np.flatnonzero(labels == row.grasp_segment),
         action_indices=np.flatnonzero(labels == row.action_segment),
         grasp_center=back @ (np.zeros(3) - offset), grasp_axis=back[:, 2],
@@ -291,8 +131,8 @@ def assess(cloud_or_points, mass_kg: float, task: str, segments=None, seed: int 
     task : one of `TASKS`, or "all"
     segments : (n,) int segment ids, optional (default: the cloud's own, else automatic)
     models : folder of the task models, or a dict task -> `TaskModel` (default ``models/``)
-    workers : int, processes the segments are fitted in (1: this process; the result does not
-        depend on it)
+    workers : int, processes the segments are fitted and the candidates simulated in (1: this
+        process; the result does not depend on it)
 
     Returns
     -------
@@ -307,5 +147,5 @@ def assess(cloud_or_points, mass_kg: float, task: str, segments=None, seed: int 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         cands = candidates(cloud_or_points, mass_kg, segments, seed, workers=workers)
-    result = {t: choose(cands, loaded[t]) for t in tasks}
+    result = {t: choose(cands, loaded[t], seed, workers) for t in tasks}
     return result if task == "all" else result[task]

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.svm import OneClassSVM
 
+from ptool.assessment.candidates import clean_points
 from ptool.errors import PtoolError
 
 BINS = 20
@@ -85,3 +86,12 @@ class ScW:
     def score(self, descriptors: np.ndarray) -> float:
         """Closeness of a tool to the learned ideal: its best pair's SVM decision value."""
         return float(self.svm_.decision_function(descriptors).max())
+
+
+def scw_descriptors(cloud, segments, seed: int = 0, name: str = "cloud") -> np.ndarray:
+    """ScW descriptors of a cloud from point labels ``segments`` (n_points,): its given segments,
+    or the automatic segmentation its candidates were extracted from (`Candidates.labelings`)."""
+    if segments is None:
+        raise PtoolError(f"{name}: ScW needs the cloud's segments (point labels); it has none")
+    points, _ = clean_points(cloud.points, name)
+    return tool_descriptors(points, np.asarray(segments), normals=cloud.normals, seed=seed)

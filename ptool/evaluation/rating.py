@@ -14,12 +14,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ptool.assessment.assess import candidates, choose, clean_points
+from ptool.assessment.assess import choose
+from ptool.assessment.candidates import candidates
 from ptool.learning.calibration import calibrate_thresholds, constant_baseline, ratings_from_thresholds
 from ptool.errors import PtoolError
 from ptool.io import Cloud, load_cloud
 from ptool.learning.model_files import load_task_model
-from ptool.assessment.scw import ScW, tool_descriptors
+from ptool.assessment.scw import ScW, scw_descriptors
 
 POSE_COLUMNS = ("grasp_center_m", "grasp_axis", "action_center_m", "action_direction",
                 "quaternion_xyzw")
@@ -42,15 +43,6 @@ def constant_ratings(toolweb_labels: pd.DataFrame) -> dict[str, int]:
     """Per task, the single rating with the best Metric 1 on ToolWeb's labels."""
     return {task: max((1, 2, 3, 4), key=lambda r: constant_baseline(group.rating, r))
             for task, group in toolweb_labels.groupby("task")}
-
-
-def scw_descriptors(cloud, segments, seed: int = 0, name: str = "cloud") -> np.ndarray:
-    """ScW descriptors of a cloud from point labels ``segments`` (n_points,): its given segments,
-    or the automatic segmentation its candidates were extracted from (`Candidates.labelings`)."""
-    if segments is None:
-        raise PtoolError(f"{name}: ScW needs the cloud's segments (point labels); it has none")
-    points, _ = clean_points(cloud.points, name)
-    return tool_descriptors(points, np.asarray(segments), normals=cloud.normals, seed=seed)
 
 
 def train_scw(descriptors: dict[str, np.ndarray], labels: pd.DataFrame, n_ideal: int,
@@ -92,7 +84,7 @@ def _assess_one(item: tuple) -> tuple[list[dict], np.ndarray | None, str]:
     rows = []
     for task in tasks:
         try:
-            a = choose(cands, models[task])
+            a = choose(cands, models[task], seed)
         except PtoolError as exc:
             rows.append({"dataset": dataset, "tool": tool, "task": task, "ours": 1,
                          "error": str(exc)})
@@ -100,7 +92,8 @@ def _assess_one(item: tuple) -> tuple[list[dict], np.ndarray | None, str]:
         d = a.to_dict()
         parts = a.part_labels(len(cloud))[shown]
         rows.append({"dataset": dataset, "tool": tool, "task": task, "ours": a.rating,
-                     "value": a.value, "std": a.std, "candidates": a.candidates,
+                     "value": a.value, "predicted": a.predicted, "std": a.std,
+                     "check": a.check, "candidates": a.candidates,
                      "grasp_points": len(a.grasp_indices), "action_points": len(a.action_indices),
                      **{c: d[c] for c in POSE_COLUMNS}, "parts_shown": parts.tolist(),
                      "error": ""})

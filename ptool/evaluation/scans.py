@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ptool.assessment.assess import candidates
+from ptool.assessment.candidates import candidates
 from ptool.errors import PtoolError
-from ptool.evaluation.rating import scw_descriptors
+from ptool.assessment.scw import scw_descriptors
 from ptool.io import Cloud, atomic_write, load_cloud, write_text
 from ptool.progress import progress
 

@@ -28,14 +28,15 @@ import numpy as np
 import pandas as pd
 from scipy.stats import spearmanr
 
+from ptool.assessment.choice import chosen_values
 from ptool.data.labels import category
 from ptool.errors import PtoolError
-from ptool.evaluation.rating import constant_ratings, scw_descriptors, train_scw
+from ptool.evaluation.rating import constant_ratings, train_scw
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import (calibrate_thresholds, metric1, random_baseline,
                                         ratings_from_thresholds)
 from ptool.learning.gp import TaskFunction
-from ptool.learning.stage import (KINDS, chain_calibration, chosen_values, ptool_keys,
+from ptool.learning.stage import (KINDS, chain_calibration, ptool_keys, score_range,
                                   training_rows, training_values)
 
 METHODS = ("ours", "scw", "constant", "physics", "gp_toolweb", "sim_thresholds")
@@ -163,7 +164,8 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
     (`ptool.evaluation.scans`), ``scw_train`` its ScW descriptors from its given segments (or
     its automatic ones where it has none);
     ``settings`` holds threshold_steps, fit_size, seed, gp (TaskFunction parameters),
-    scw_ideal_tools and scw_nu.
+    scw_ideal_tools, scw_nu, check_candidates (best-ranked candidates simulated per tool,
+    `ptool.assessment.choice.chosen_values`) and workers (processes they run in).
     """
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of.get(t, -1) != fold}
@@ -178,7 +180,9 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
                         settings["scw_ideal_tools"], settings["scw_nu"])
     except PtoolError:  # no training tool rated 4: ScW has nothing to learn from in this fold
         scw = None
-    chosen = chosen_values(scans[scans.cloud.isin(train | set(test))], gp, task)
+    chosen = chosen_values(scans[scans.cloud.isin(train | set(test))], gp, task,
+                           settings["check_candidates"], score_range(task), settings["seed"],
+                           settings["workers"])
     chain = chain_calibration(chosen.value, train_labels, settings["threshold_steps"])[0].thresholds
     rows = []
     for tool in test:
@@ -190,7 +194,8 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
             row["gp_toolweb_value"] = float(gp.predict(own[list(VECTOR_NAMES)].to_numpy()).max())
         if tool in chosen.index:
             value = chosen.value[tool]
-            row |= {"value": value, "std": chosen["std"][tool],
+            row |= {"value": value, "predicted": chosen.predicted[tool],
+                    "std": chosen["std"][tool], "check": chosen.check[tool],
                     "ours": int(ratings_from_thresholds([value], chain)[0]),
                     "sim_thresholds": int(ratings_from_thresholds([value], cal.thresholds)[0])}
         if scw is not None and tool in scw_test:

@@ -92,6 +92,15 @@ def gp_settings(gp: dict, floors: dict, task: str) -> dict:
     return dict(gp) | {"length_scale_bounds": (float(floors[task]), 1e5)}
 
 
+def checked_candidates(counts: dict, task: str) -> int:
+    """``task``'s number of best-ranked candidates to simulate (params.yaml's
+    ``learning.check_candidates``: task -> count), or `PtoolError`."""
+    if task not in counts:
+        raise PtoolError(f"learning.check_candidates has no count for task '{task}'; give one "
+                         "(0: rate by the task function's value, the paper's rule)")
+    return counts[task]
+
+
 def fit_task_function(table: pd.DataFrame, sim: pd.DataFrame, **gp_params) -> TaskFunction:
     """An exact GP from p-tools to simulated values."""
     X = table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
@@ -135,13 +144,14 @@ def score_range(task: str) -> tuple[float, float]:
 
 
 def task_model(task: str, gp: TaskFunction, thresholds, table: pd.DataFrame,
-               sim: pd.DataFrame) -> TaskModel:
-    """The model to save: the GP, its thresholds, the best simulated training p-tool and the
-    task score's range."""
+               sim: pd.DataFrame, check_candidates: int) -> TaskModel:
+    """The model to save: the GP, its thresholds, the best simulated training p-tool, the
+    task score's range and how many best-ranked candidates an assessment simulates."""
     best = table.iloc[int(np.argmax(training_values(sim.loc[table.index])))]
     return TaskModel(task, gp, tuple(float(t) for t in thresholds),
                      best[list(VECTOR_NAMES)].to_numpy(dtype=np.float64),
-                     (str(best.grasp_kind), str(best.action_kind)), score_range(task))
+                     (str(best.grasp_kind), str(best.action_kind)), score_range(task),
+                     int(check_candidates))
 
 
 def toolweb_fit(gp: TaskFunction, ptools: pd.DataFrame, sim: pd.DataFrame, thresholds) -> dict:
@@ -158,30 +168,15 @@ def toolweb_fit(gp: TaskFunction, ptools: pd.DataFrame, sim: pd.DataFrame, thres
 
 
 
-def chosen_values(scans: pd.DataFrame, gp: TaskFunction, task: str) -> pd.DataFrame:
-    """The chain's choice for each scanned tool, as `ptool.assessment.assess.choose` makes it.
-
-    ``scans`` holds candidate p-tools (the 21 `VECTOR_NAMES`) of many tools, ``cloud`` naming
-    the tool. Returns one row per tool (index: tool): ``value``, the highest predicted mean
-    over its candidates clipped to ``task``'s score range (`score_range`), and ``std``, the
-    predictive std of that candidate (task units).
-    """
-    X = scans[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
-    mean = gp.predict(X)
-    best = pd.Series(mean).groupby(scans["cloud"].to_numpy()).idxmax()
-    _, std = gp.predict(X[best.to_numpy()], return_std=True)
-    value = np.clip(mean[best.to_numpy()], *score_range(task))
-    return pd.DataFrame({"value": value, "std": std}, index=best.index)
-
-
 def chain_calibration(values: pd.Series, labels: pd.DataFrame,
                       steps: int = 100) -> tuple[Calibration, np.ndarray]:
     """Thresholds calibrated on the chain's output: each labelled tool's chosen value
     (`chosen_values`, index: tool) against its rating (``labels``: ``tool``, ``rating``).
     Returns the calibration and the ratings (n_tools,) in the order of its ``best_values``.
 
-    The simulation-calibrated thresholds place the bands on simulated values, which the chain
-    never outputs: its chosen value is the GP's best over 50-100 automatic candidates.
+    The simulation-calibrated thresholds place the bands on each tool's best value over its
+    ToolWeb p-tools, which the chain never outputs: it rates one candidate of 50-100 automatic
+    ones, the task function's choice.
     """
     rated = labels.set_index("tool")["rating"]
     common = sorted(set(values.index) & set(rated.index))

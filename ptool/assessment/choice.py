@@ -1,0 +1,123 @@
+"""Which candidate p-tool a tool is rated by and held as, and its value.
+
+Our addition to the paper: the task function's best candidates are checked in the task's world.
+
+The task function ranks a tool's candidate p-tools well enough to choose where to hold it and
+how to orient it, but what it predicts for a tool unlike its training categories is poor: held
+out on the validate stage's folds, scooping's bowls are predicted under 10 grains where they
+scoop 54. So the ``k`` candidates it ranks highest are simulated, as the training p-tools were
+(`ptool.sim.run.simulate`, trial 0: the nominal placement), and the tool is rated by, and
+held as, the one that does best. A candidate whose run fails (it never touched the target, got
+stuck or timed out) did not do the task: it gets the score's floor, as a failed training
+p-tool does, with the failure's reason. ``k = 0`` simulates nothing: the task function's first
+choice and value (the paper's rule).
+"""
+from concurrent.futures import ProcessPoolExecutor
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from ptool.errors import PtoolError
+from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.learning.gp import TaskFunction
+from ptool.sim.run import simulate
+
+CHECK_TRIALS = 1           # trial 0 alone: the nominal placement, no jitter
+UNCHECKED = "not simulated (0 candidates checked)"
+
+
+class Check(NamedTuple):
+    """A candidate's value (task units) and why it is not simulated ("" when it is)."""
+
+    value: float
+    reason: str
+
+
+def check(vector: np.ndarray, kinds: tuple[str, str], task: str, floor: float,
+          seed: int = 0) -> Check:
+    """The simulated value of p-tool ``vector`` (21,) with part ``kinds`` in ``task`` (trial 0,
+    seeded from (seed, 0)), or ``floor`` (the task score's) with the reason its run failed."""
+    result = simulate(np.asarray(vector, dtype=np.float64), task, seed=seed, trials=CHECK_TRIALS,
+                      grasp_kind=kinds[0], action_kind=kinds[1])
+    if result.ok:
+        return Check(result.value, "")
+    return Check(float(floor), f"simulation failed ({result.reason})")
+
+
+def _check_row(item: tuple) -> Check:
+    return check(*item)
+
+
+def check_many(table: pd.DataFrame, task: str, floor: float, seed: int = 0,
+               workers: int = 1) -> pd.DataFrame:
+    """`check` of every row of ``table`` (the 21 `VECTOR_NAMES` and the part kinds) in
+    ``workers`` processes. Returns ``value`` and ``reason`` with ``table``'s index."""
+    vectors = table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
+    kinds = zip(table["grasp_kind"].astype(str), table["action_kind"].astype(str))
+    items = [(v, k, task, floor, seed) for v, k in zip(vectors, kinds)]
+    if workers > 1 and len(items) > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            checks = list(pool.map(_check_row, items, chunksize=8))
+    else:
+        checks = [_check_row(item) for item in items]
+    return pd.DataFrame(checks, columns=["value", "reason"], index=table.index)
+
+
+def pick(checks: pd.DataFrame) -> int:
+    """Position, among one tool's checked candidates (``value``; the task function's order,
+    best first), of the one it is rated by: the highest value, the first on ties."""
+    return int(np.argmax(checks["value"].to_numpy()))
+
+
+def checked_count(k) -> int:
+    """``k`` as the number of candidates to check, or `PtoolError`."""
+    if not isinstance(k, (int, np.integer)) or k < 0:
+        raise PtoolError(f"the number of candidates to check must be a whole number >= 0; "
+                         f"got {k!r}")
+    return int(k)
+
+
+def checked_choice(table: pd.DataFrame, predicted, task: str, k: int, floor: float,
+                   seed: int = 0, workers: int = 1) -> tuple[int, Check]:
+    """Position in ``table`` (one tool's candidates in the task function's order, best first,
+    with their ``predicted`` values) of the candidate the tool is rated by, and its value:
+    `check_many` of the first ``k`` (a failed run: ``floor``; in ``workers`` processes) and
+    `pick`; the first with its predicted value and `UNCHECKED` when ``k = 0``."""
+    if checked_count(k) == 0:
+        return 0, Check(float(np.asarray(predicted)[0]), UNCHECKED)
+    checks = check_many(table.iloc[:k], task, floor, seed, workers)
+    best = pick(checks)
+    return best, Check(float(checks["value"].iloc[best]), str(checks["reason"].iloc[best]))
+
+
+def chosen_values(scans: pd.DataFrame, gp: TaskFunction, task: str, k: int,
+                  value_range: tuple[float, float], seed: int = 0,
+                  workers: int = 1) -> pd.DataFrame:
+    """`checked_choice` for each of many scanned tools, as `ptool.assessment.assess.choose`
+    makes it.
+
+    ``scans`` holds candidate p-tools (the 21 `VECTOR_NAMES` and the part kinds) of many tools,
+    ``cloud`` naming the tool. Each tool's ``k`` candidates with the highest predicted mean
+    are simulated (`check_many`, in ``workers`` processes) and the one with the
+    highest value kept (a failed run: the floor of ``value_range``, the task score's); with
+    ``k = 0`` the first, unsimulated. Returns one row per tool (index: tool): ``candidate``, its ``scans``
+    index, ``value``, the value rated, ``predicted`` and ``std``, the task function's mean
+    (clipped to ``value_range``) and predictive std there (task units),
+    and ``check``, why ``value`` is not simulated ("" when it is).
+    """
+    X = scans[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
+    mean = gp.predict(X)
+    ranked = scans[["cloud"]].assign(predicted=np.clip(mean, *value_range), order=-mean)
+    top = ranked.sort_values(["cloud", "order"], kind="stable").groupby("cloud").head(max(k, 1))
+    if checked_count(k):
+        checks = check_many(scans.loc[top.index], task, value_range[0], seed, workers)
+    else:
+        checks = pd.DataFrame({"value": top.predicted, "reason": UNCHECKED}, index=top.index)
+    top = top.join(checks)
+    picked = [group.index[pick(group)] for _, group in top.groupby("cloud")]
+    rows = top.loc[picked]
+    _, std = gp.predict(X[scans.index.get_indexer(picked)], return_std=True)
+    return pd.DataFrame({"candidate": picked, "value": rows.value.to_numpy(),
+                         "predicted": rows.predicted.to_numpy(), "std": std,
+                         "check": rows.reason.to_numpy()}, index=rows.cloud.to_numpy())

@@ -1,0 +1,129 @@
+"""Trials of the simulation check on the validate stage's folds (ToolWeb only, never a test set).
+
+How many of the candidates the fold's task function ranks highest to simulate (``k``,
+`ptool.assessment.choice`): every ToolWeb candidate of the candidates stage is simulated once
+(trial 0, as a check runs it; kept in ``--sim-dir``, resumable), then for each fold and task
+the training and held-out tools' values are read off those runs for k = 1, 2, 3, 5, 10, 20 and
+every candidate (``all``), the chain thresholds calibrated on the training tools' values, and
+the held-out tools rated. ``chain`` is the rule without the check (the task function's clipped
+best mean), ``constant`` the training folds' constant rating. Metric 1 per task over all
+held-out tools (the validate stage averages over folds, so the figures differ a little).
+
+    python -m scripts.check_trials --sim-dir /tmp/check_runs --out check_trials.csv
+    python -m scripts.check_trials --sim-dir /tmp/check_runs --fold-seed 1 --out seed1.csv
+"""
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ptool.data.labels import load_labels
+from ptool.evaluation.scans import load_scans
+from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, fold_baselines,
+                                         gp_tools, grouped_folds, learning_runs, training_runs)
+from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
+from ptool.learning.stage import gp_settings, score_range
+from ptool.pipeline.params import load_params
+from ptool.sim.batch import simulate_many
+
+ROOT = Path(__file__).resolve().parents[1]
+KS = (1, 2, 3, 5, 10, 20, None)           # None: every candidate
+
+
+def candidate_runs(cands: pd.DataFrame, task: str, folder: Path, workers: int) -> pd.Series:
+    """Trial 0 of every candidate (index: the candidates' index); a failed run: the floor."""
+    runs = simulate_many(cands, task, trials=1, out_dir=folder / task, workers=workers,
+                         progress=True, on_invalid="fail", on_mismatch="restart")
+    return runs["value"].fillna(score_range(task)[0])
+
+
+def fold_values(gp, cands: pd.DataFrame, runs: pd.Series, task: str) -> dict[str, dict]:
+    """Each rule's value of every tool: rule -> tool -> value."""
+    mean = pd.Series(gp.predict(cands[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)),
+                     index=cands.index)
+    clipped = mean.clip(*score_range(task))
+    values = {"chain": {}} | {f"k={k or 'all'}": {} for k in KS}
+    for tool, rows in cands.groupby("cloud").groups.items():
+        order = mean[rows].sort_values(ascending=False, kind="stable").index   # as choose ranks
+        values["chain"][tool] = float(clipped[order[0]])
+        for k in KS:
+            values[f"k={k or 'all'}"][tool] = float(runs[order[:k]].max())
+    return values
+
+
+def fold_rows(task, data, fold_of, fold, cands, runs, settings) -> pd.DataFrame:
+    """Every rule's rating of the held-out tools of one fold (one row per tool and rule)."""
+    labels = data.labels.set_index("tool")["rating"]
+    train = {t for t in labels.index if fold_of[t] != fold}
+    _, constant = fold_baselines(task, best_values(data.ptools), data.labels, train,
+                                 settings["steps"])
+    test = sorted(set(labels.index) - train)
+    gp, _ = fit_fold_gp(data, gp_tools(data, test), settings["fit_size"], settings["seed"],
+                        settings["gp"])
+    rated = cands[cands.cloud.isin(labels.index)]
+    rows = []
+    for rule, value in fold_values(gp, rated, runs, task).items():
+        known = {t: [v] for t, v in value.items() if t in train}
+        cal = calibrate_thresholds(known, {t: int(labels[t]) for t in known},
+                                   steps=settings["steps"])
+        for tool in test:
+            rating = int(ratings_from_thresholds([value[tool]], cal.thresholds)[0]) \
+                if tool in value else 1
+            rows.append({"task": task, "fold": fold, "tool": tool, "rule": rule,
+                         "truth": int(labels[tool]), "rating": rating, "constant": constant})
+    return pd.DataFrame(rows)
+
+
+def summary(rows: pd.DataFrame) -> pd.DataFrame:
+    """Metric 1 per rule and task over all held-out tools, and the mean over tasks."""
+    table = rows.groupby(["rule", "task"]).apply(lambda g: metric1(g.rating, g.truth)).unstack()
+    chain = rows[rows.rule == "chain"]
+    table.loc["constant"] = chain.groupby("task").apply(lambda g: metric1(g.constant, g.truth))
+    table["mean"] = table.mean(axis=1)
+    return table.round(3)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--sim-dir", type=Path, required=True,
+                        help="folder that keeps the candidates' runs (resumable)")
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--fold-seed", type=int, help="seed of the grouped folds "
+                        "(default: params.yaml's validate.seed)")
+    parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
+    parser.add_argument("--threads", type=int, help="BLAS threads per fit")
+    args = parser.parse_args()
+    p = load_params("validate", ROOT / "params.yaml")
+    learning = load_params("learning", ROOT / "params.yaml")
+    labels = load_labels(ROOT / p.raw_dir)
+    labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
+    cands, _ = load_scans(ROOT / p.candidates_dir)
+    ptools = pd.read_parquet(ROOT / p.ptools)
+    augmented = pd.read_parquet(ROOT / p.augmented)
+    fold_of = grouped_folds(labels.tool.unique(), p.folds,
+                            p.seed if args.fold_seed is None else args.fold_seed)
+    rows = []
+    for task in args.tasks or p.tasks:
+        runs = candidate_runs(cands, task, args.sim_dir, p.workers)
+        sim = pd.read_parquet(ROOT / p.sim_dir / f"{task}.parquet")
+        own = ptools.loc[ptools.index.intersection(sim.index)].assign(value=sim["value"])
+        data = FoldData(own, training_runs(augmented, learning_runs(
+            ROOT / p.learning_dir / task, augmented), ptools),
+            labels[labels.task == task][["tool", "rating"]])
+        settings = {"steps": learning.threshold_steps, "fit_size": learning.fit_size,
+                    "seed": p.seed, "gp": gp_settings(learning.gp, learning.length_scale_floor,
+                                                      task)}
+        if args.threads:
+            settings["gp"]["n_threads"] = args.threads
+        for fold in range(p.folds):
+            rows.append(fold_rows(task, data, fold_of, fold, cands, runs, settings))
+            print(task, fold, flush=True)
+    table = summary(pd.concat(rows, ignore_index=True))
+    table.to_csv(args.out)
+    print(table.to_string())
+
+
+if __name__ == "__main__":
+    main()
