@@ -34,6 +34,7 @@ import numpy as np
 
 import ptool.assessment.assess as assess_module
 import ptool.assessment.candidates as candidates_module
+import ptool.assessment.choice as choice_module
 from ptool.data.labels import load_labels
 from ptool.io import Cloud, load_cloud
 from ptool.learning.model_files import load_task_model
@@ -105,7 +106,7 @@ def run(workers: int, tools: list[str]) -> dict:
 PHASES = {"segment_cloud": "segmentation_sweep", "_fits": "segmentation_fits",
           "choose": "gp_prediction", "check": "simulation_check"}
 MODULES = {"segment_cloud": candidates_module, "_fits": candidates_module,
-           "extract_ptools": candidates_module, "choose": assess_module, "check": assess_module}
+           "extract_ptools": candidates_module, "choose": assess_module, "check": choice_module}
 
 
 def profiled(phases: dict):

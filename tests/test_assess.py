@@ -70,9 +70,11 @@ def test_the_best_simulated_of_the_top_candidates_rates_the_tool(model):
     kinds = cands.table[["grasp_kind", "action_kind"]].to_numpy()
     runs = [simulate(X[i], TASK, seed=0, trials=1, grasp_kind=kinds[i, 0],
                      action_kind=kinds[i, 1]).value for i in order[:3]]
-    checked = assess(points, 0.5, TASK, segments=segments,
-                     models={TASK: dataclasses.replace(model, check_candidates=3)})
+    models = {TASK: dataclasses.replace(model, check_candidates=3)}
+    checked = assess(points, 0.5, TASK, segments=segments, models=models)
     assert checked.check == "" and checked.value == np.nanmax(runs)
+    in_pool = assess(points, 0.5, TASK, segments=segments, models=models, workers=2)
+    assert in_pool.to_dict() == checked.to_dict()          # the pool changes no run
     assert_allclose(checked.ptool.to_vector(), X[order[int(np.nanargmax(runs))]])
     assert checked.rating == ratings_from_thresholds([checked.value], model.thresholds)[0]
     assert checked.predicted <= unchecked.predicted
@@ -96,13 +98,15 @@ def test_a_failed_check_scores_the_floor_and_keeps_the_first_choice(monkeypatch)
 
 
 def test_checks_do_not_depend_on_the_number_of_processes():
-    from ptool.assessment.choice import check_many
+    from ptool.assessment.choice import check_many, check_pool
 
     rng = np.random.default_rng(3)
     table = pd.DataFrame(rng.uniform(VECTOR_LOWER, VECTOR_UPPER, (3, 21)),
                          columns=list(VECTOR_NAMES), index=[7, 3, 5])
     table[["grasp_kind", "action_kind"]] = "superquadric"
-    one, two = (check_many(table, TASK, 0.0, workers=w) for w in (1, 2))
+    with check_pool(1) as none, check_pool(2) as pool:
+        assert none is None
+        one, two = (check_many(table, TASK, 0.0, pool=p) for p in (none, pool))
     pd.testing.assert_frame_equal(one, two)
     assert list(one.index) == [7, 3, 5]
 

@@ -113,8 +113,11 @@ def test_the_chain_rates_the_best_simulated_of_the_top_ranked_candidates(monkeyp
     scans = random_ptools(6, rng).assign(cloud=["a_1"] * 3 + ["b_1"] * 3)
     simulated = pd.Series([1.0, 7.0, 9.0, np.nan, 2.0, 3.0], index=scans.index)  # 3: failed
 
-    def check_many(table, task, floor, seed, workers):
-        assert len(table) == 4 and workers == 2               # the top 2 of each tool
+    calls = []
+
+    def check_many(table, task, floor, seed, pool):
+        calls.append(list(table.index))
+        assert pool is not None                               # workers=2: a process pool
         value = simulated[table.index]
         return pd.DataFrame({"value": value.fillna(floor),    # a failed run: the floor
                              "reason": np.where(value.isna(), "simulation failed", "")},
@@ -122,7 +125,14 @@ def test_the_chain_rates_the_best_simulated_of_the_top_ranked_candidates(monkeyp
 
     monkeypatch.setattr(choice, "check_many", check_many)
     mean = gp.predict(scans[list(VECTOR_NAMES)].to_numpy())
-    chosen = choice.chosen_values(scans, gp, "rolling_dough", 2, (0.0, 10.0), workers=2)
+    checked = {}
+    chosen = choice.chosen_values(scans, gp, "rolling_dough", 2, (0.0, 10.0), workers=2,
+                                  checked=checked)
+    assert len(calls[0]) == 4 and set(checked) == set(calls[0])   # the top 2 of each tool
+    again = choice.chosen_values(scans, gp, "rolling_dough", 2, (0.0, 10.0), workers=2,
+                                 checked=checked)
+    assert len(calls) == 1                                    # every check came from the cache
+    pd.testing.assert_frame_equal(again, chosen)
     for tool, rows in (("a_1", [0, 1, 2]), ("b_1", [3, 4, 5])):
         top = [rows[i] for i in np.argsort(-mean[rows], kind="stable")[:2]]
         best = max((i for i in top if np.isfinite(simulated[i])), key=lambda i: simulated[i])

@@ -8,13 +8,14 @@ addition: the candidates the task function ranks highest (the model file's
 is rated by, and held as, the one that does best (`ptool.assessment.choice`).
 """
 import warnings
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ptool.assessment.candidates import Candidates, candidates
-from ptool.assessment.choice import checked_choice
+from ptool.assessment.choice import check_pool, checked_choice
 from ptool.errors import PtoolError
 from ptool.geometry.extraction import cloud_to_ptool
 from ptool.geometry.ptool import VECTOR_NAMES, PTool
@@ -79,24 +80,26 @@ class Assessment:
                 "ptool_kinds": [self.ptool.grasp.kind, self.ptool.action.kind],
                 "grasp_indices": self.grasp_indices.tolist(),
                 "action_indices": self.action_indices.tolist(),
-                "grasp_center_m": self.grasp_center.tolist(), "grasp_axis": self.grasp_axis.tolist(),
+                "grasp_center_m": self.grasp_center.tolist(),
+                "grasp_axis": self.grasp_axis.tolist(),
                 "action_center_m": self.action_center.tolist(),
                 "action_direction": self.action_direction.tolist(),
                 "quaternion_xyzw": self.quaternion.tolist(), "candidates": self.candidates,
                 "notes": list(self.notes)}
 
 
-def choose(cands: Candidates, model: TaskModel, seed: int = 0, workers: int = 1) -> Assessment:
+def choose(cands: Candidates, model: TaskModel, seed: int = 0,
+           pool: Executor | None = None) -> Assessment:
     """The candidate p-tool ``model``'s task is rated by, its rating and its grasp pose: of the
     ``model.check_candidates`` candidates the task function ranks highest, the one that does
-    best in simulation (`ptool.assessment.choice`; runs seeded from ``seed``, in ``workers``
-    processes)."""
+    best in simulation (`ptool.assessment.choice`; runs seeded from ``seed``, in ``pool``, a
+    `check_pool`; None: this process)."""
     X = cands.table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     mean = model.gp.predict(X)                 # the std of the chosen p-tool only, below
     order = np.argsort(-mean, kind="stable")
     predicted = np.clip(mean[order], *model.score_range)
     first, checked = checked_choice(cands.table.iloc[order], predicted, model.task,
-                                    model.check_candidates, model.score_range[0], seed, workers)
+                                    model.check_candidates, model.score_range[0], seed, pool)
     best = int(order[first])
     _, std = model.gp.predict(X[best:best + 1], return_std=True)
     rating = ratings_from_thresholds([checked.value], model.thresholds)
@@ -147,5 +150,7 @@ def assess(cloud_or_points, mass_kg: float, task: str, segments=None, seed: int 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         cands = candidates(cloud_or_points, mass_kg, segments, seed, workers=workers)
-    result = {t: choose(cands, loaded[t], seed, workers) for t in tasks}
+    checks = any(loaded[t].check_candidates for t in tasks)
+    with check_pool(workers if checks else 1) as pool:      # one pool for every task's checks
+        result = {t: choose(cands, loaded[t], seed, pool) for t in tasks}
     return result if task == "all" else result[task]

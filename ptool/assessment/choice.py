@@ -12,7 +12,8 @@ stuck or timed out) did not do the task: it gets the score's floor, as a failed 
 p-tool does, with the failure's reason. ``k = 0`` simulates nothing: the task function's first
 choice and value (the paper's rule).
 """
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
+from contextlib import nullcontext
 from typing import NamedTuple
 
 import numpy as np
@@ -49,16 +50,22 @@ def _check_row(item: tuple) -> Check:
     return check(*item)
 
 
+def check_pool(workers: int):
+    """A context giving the process pool `check_many` runs in: ``workers`` processes, or None
+    (this process) when ``workers`` <= 1."""
+    return ProcessPoolExecutor(workers) if workers > 1 else nullcontext()
+
+
 def check_many(table: pd.DataFrame, task: str, floor: float, seed: int = 0,
-               workers: int = 1) -> pd.DataFrame:
-    """`check` of every row of ``table`` (the 21 `VECTOR_NAMES` and the part kinds) in
-    ``workers`` processes. Returns ``value`` and ``reason`` with ``table``'s index."""
+               pool: Executor | None = None) -> pd.DataFrame:
+    """`check` of every row of ``table`` (the 21 `VECTOR_NAMES` and the part kinds), in
+    ``pool`` (`check_pool`; None: this process). Returns ``value`` and ``reason`` with
+    ``table``'s index."""
     vectors = table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     kinds = zip(table["grasp_kind"].astype(str), table["action_kind"].astype(str))
     items = [(v, k, task, floor, seed) for v, k in zip(vectors, kinds)]
-    if workers > 1 and len(items) > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            checks = list(pool.map(_check_row, items, chunksize=8))
+    if pool is not None and len(items) > 1:
+        checks = list(pool.map(_check_row, items, chunksize=min(8, 1 + len(items) // 16)))
     else:
         checks = [_check_row(item) for item in items]
     return pd.DataFrame(checks, columns=["value", "reason"], index=table.index)
@@ -79,39 +86,55 @@ def checked_count(k) -> int:
 
 
 def checked_choice(table: pd.DataFrame, predicted, task: str, k: int, floor: float,
-                   seed: int = 0, workers: int = 1) -> tuple[int, Check]:
+                   seed: int = 0, pool: Executor | None = None) -> tuple[int, Check]:
     """Position in ``table`` (one tool's candidates in the task function's order, best first,
     with their ``predicted`` values) of the candidate the tool is rated by, and its value:
-    `check_many` of the first ``k`` (a failed run: ``floor``; in ``workers`` processes) and
-    `pick`; the first with its predicted value and `UNCHECKED` when ``k = 0``."""
+    `check_many` of the first ``k`` (a failed run: ``floor``; in ``pool``) and `pick`; the
+    first with its predicted value and `UNCHECKED` when ``k = 0``."""
     if checked_count(k) == 0:
         return 0, Check(float(np.asarray(predicted)[0]), UNCHECKED)
-    checks = check_many(table.iloc[:k], task, floor, seed, workers)
+    checks = check_many(table.iloc[:k], task, floor, seed, pool)
     best = pick(checks)
     return best, Check(float(checks["value"].iloc[best]), str(checks["reason"].iloc[best]))
 
 
+def cached_checks(table: pd.DataFrame, task: str, floor: float, seed: int, workers: int,
+                  checked: dict) -> pd.DataFrame:
+    """`check_many` of the rows of ``table`` that ``checked`` (index -> `Check`, this task's
+    and seed's runs so far) does not hold yet, added to it; returns every row's ``value`` and
+    ``reason``. The runs are deterministic, so a cached one is the run it stands for."""
+    new = [i for i in table.index if i not in checked]
+    if new:
+        with check_pool(workers) as pool:
+            runs = check_many(table.loc[new], task, floor, seed, pool)
+        checked.update((i, Check(v, r)) for i, v, r in zip(runs.index, runs.value, runs.reason))
+    return pd.DataFrame([checked[i] for i in table.index], columns=["value", "reason"],
+                        index=table.index)
+
+
 def chosen_values(scans: pd.DataFrame, gp: TaskFunction, task: str, k: int,
-                  value_range: tuple[float, float], seed: int = 0,
-                  workers: int = 1) -> pd.DataFrame:
+                  value_range: tuple[float, float], seed: int = 0, workers: int = 1,
+                  checked: dict | None = None) -> pd.DataFrame:
     """`checked_choice` for each of many scanned tools, as `ptool.assessment.assess.choose`
     makes it.
 
     ``scans`` holds candidate p-tools (the 21 `VECTOR_NAMES` and the part kinds) of many tools,
     ``cloud`` naming the tool. Each tool's ``k`` candidates with the highest predicted mean
-    are simulated (`check_many`, in ``workers`` processes) and the one with the
-    highest value kept (a failed run: the floor of ``value_range``, the task score's); with
-    ``k = 0`` the first, unsimulated. Returns one row per tool (index: tool): ``candidate``, its ``scans``
-    index, ``value``, the value rated, ``predicted`` and ``std``, the task function's mean
-    (clipped to ``value_range``) and predictive std there (task units),
-    and ``check``, why ``value`` is not simulated ("" when it is).
+    are simulated (`cached_checks` in ``workers`` processes, reusing and filling ``checked``
+    when given) and the one with the highest value kept (a failed run: the floor of
+    ``value_range``, the task score's); with ``k = 0`` the first, unsimulated.
+    Returns one row per tool (index: tool): ``candidate``, its ``scans`` index, ``value``, the
+    value rated, ``predicted`` and ``std``, the task function's mean (clipped to
+    ``value_range``) and predictive std there (task units), and ``check``, why ``value`` is
+    not simulated ("" when it is).
     """
     X = scans[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     mean = gp.predict(X)
     ranked = scans[["cloud"]].assign(predicted=np.clip(mean, *value_range), order=-mean)
     top = ranked.sort_values(["cloud", "order"], kind="stable").groupby("cloud").head(max(k, 1))
     if checked_count(k):
-        checks = check_many(scans.loc[top.index], task, value_range[0], seed, workers)
+        checks = cached_checks(scans.loc[top.index], task, value_range[0], seed, workers,
+                               {} if checked is None else checked)
     else:
         checks = pd.DataFrame({"value": top.predicted, "reason": UNCHECKED}, index=top.index)
     top = top.join(checks)

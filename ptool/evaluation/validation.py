@@ -157,7 +157,7 @@ def gp_tools(data: FoldData, held_out: list[str]) -> set[str]:
 
 def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
               scans: pd.DataFrame, scw_train: dict, scw_test: dict,
-              settings: dict) -> pd.DataFrame:
+              settings: dict, checked: dict | None = None) -> pd.DataFrame:
     """Every method's rating of the held-out tools of one fold: one row per tool.
 
     ``scans`` and ``scw_test`` are every tool's candidates and ScW descriptors as a test scan's
@@ -165,7 +165,8 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
     its automatic ones where it has none);
     ``settings`` holds threshold_steps, fit_size, seed, gp (TaskFunction parameters),
     scw_ideal_tools, scw_nu, check_candidates (best-ranked candidates simulated per tool,
-    `ptool.assessment.choice.chosen_values`) and workers (processes they run in).
+    `ptool.assessment.choice.chosen_values`) and workers (processes they run in);
+    ``checked`` keeps the task's checks from fold to fold (`chosen_values`).
     """
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of.get(t, -1) != fold}
@@ -182,7 +183,7 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
         scw = None
     chosen = chosen_values(scans[scans.cloud.isin(train | set(test))], gp, task,
                            settings["check_candidates"], score_range(task), settings["seed"],
-                           settings["workers"])
+                           settings["workers"], checked)
     chain = chain_calibration(chosen.value, train_labels, settings["threshold_steps"])[0].thresholds
     rows = []
     for tool in test:
