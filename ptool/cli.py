@@ -126,8 +126,8 @@ def build_parser() -> argparse.ArgumentParser:
     ass.add_argument("--models", type=Path, help="folder of task models (default: models/)")
     ass.add_argument("--seed", type=int, default=0)
     ass.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
-                     help="processes to fit parts in (default: 2, or 1 on one core; the result "
-                          "does not depend on it)")
+                     help="processes to fit parts and simulate the checked candidates in "
+                          "(default: 2, or 1 on one core; the result does not depend on it)")
     ass.set_defaults(run=_assess)
     ing = commands.add_parser("ingest", help="turn a web mesh into a segmented, metric cloud")
     ing.add_argument("model", type=Path, help="OBJ, STL, PLY or OFF mesh (m, cm or mm)")
