@@ -315,6 +315,8 @@ stages:
           cache: false
       - reports/validation/summary.csv:
           cache: false
+      - reports/validation/accuracy_by_rating.csv:
+          cache: false
       - reports/validation/calibration_hammering_nail.csv:
           cache: false
       - reports/validation/calibration_lifting_pancake.csv:
@@ -350,7 +352,10 @@ stages:
       - ptool/data/__init__.py
       - ptool/data/labels.py
       - ptool/errors.py
-      - ptool/evaluation
+      - ptool/evaluation/__init__.py
+      - ptool/evaluation/rating.py
+      - ptool/evaluation/scans.py
+      - ptool/evaluation/tables.py
       - ptool/geometry
       - ptool/io.py
       - ptool/learning/__init__.py

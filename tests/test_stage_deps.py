@@ -60,3 +60,7 @@ def test_a_world_reaches_the_stages_that_simulate_or_check_but_not_the_candidate
 def test_a_change_to_calibration_reaches_no_simulation():
     assert not declaring("ptool/learning/calibration.py") & {"simulate", "datasets", "ptools",
                                                              "testsets", "augment"}
+
+
+def test_a_change_to_the_validation_reaches_the_validate_stage_alone():
+    assert declaring("ptool/evaluation/validation.py") == {"validate"}

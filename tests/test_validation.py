@@ -210,3 +210,13 @@ def test_a_folds_task_function_learns_unlabelled_clouds_outside_the_held_out_cat
     own = random_ptools(4, rng).assign(cloud=["spoon_1", "spoon_2", "knife_1", "knife_2"], value=1.0)
     data = FoldData(own, own.iloc[:0], pd.DataFrame({"tool": ["spoon_1", "knife_1"], "rating": [2, 3]}))
     assert gp_tools(data, ["knife_1"]) == {"spoon_1", "spoon_2"}     # spoon_2 has no label
+
+
+def test_accuracy_per_rating_counts_exact_ratings_and_unrated_tools_as_1():
+    from ptool.evaluation.validation import rating_accuracy
+    rows = pd.DataFrame({"truth": [1, 1, 2, 4, 4], "ours": [1, np.nan, 3, 4, 2],
+                         "constant": [2, 2, 2, 2, 2]})
+    table = rating_accuracy(rows)
+    assert list(table.index) == [1, 2, 4] and list(table.tools) == [2, 1, 2]
+    assert list(table.ours) == [1.0, 0.0, 0.5]           # the unrated tool counts as rated 1
+    assert list(table.constant) == [0.0, 1.0, 0.0]

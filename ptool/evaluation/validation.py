@@ -237,6 +237,15 @@ def fold_metrics(rows: pd.DataFrame, draws: int, seed: int) -> pd.DataFrame:
     return pd.DataFrame(records)
 
 
+def rating_accuracy(rows: pd.DataFrame) -> pd.DataFrame:
+    """Table III on the folds: per true rating, its held-out tools (every task and fold
+    together) and the share of them each method rates exactly right (unrated: rated 1)."""
+    methods = [m for m in METHODS if m in rows]
+    return pd.DataFrame([{"rating": int(rating), "tools": len(g),
+                          **{m: float(np.mean(g[m].fillna(1) == rating)) for m in methods}}
+                         for rating, g in rows.groupby("truth")]).set_index("rating")
+
+
 def summary(metrics: pd.DataFrame) -> pd.DataFrame:
     """Mean and spread (std) over folds of every figure, per task and pooled."""
     figures = [c for c in metrics if c not in ("task", "fold", "tools")]
