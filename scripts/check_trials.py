@@ -11,6 +11,12 @@ held-out tools (the validate stage averages over folds, so the figures differ a 
 
     python -m scripts.check_trials --sim-dir /tmp/check_runs --out check_trials.csv
     python -m scripts.check_trials --sim-dir /tmp/check_runs --fold-seed 1 --out seed1.csv
+
+``--choose A.csv B.csv`` prints the k per task that ``learning.check_candidates`` holds, from
+such tables: the smallest k of at most `MAX_K` whose mean over the tables is within
+`TOLERANCE` of the best (``chain``: k = 0).
+
+    python -m scripts.check_trials --choose reports/validation/trials_check_seed*.csv
 """
 import argparse
 from pathlib import Path
@@ -30,6 +36,8 @@ from ptool.sim.batch import simulate_many
 
 ROOT = Path(__file__).resolve().parents[1]
 KS = (1, 2, 3, 5, 10, 20, None)           # None: every candidate
+MAX_K = 20                                # the most an assessment checks
+TOLERANCE = 0.002                         # Metric 1 a smaller k may give up
 
 
 def candidate_runs(cands: pd.DataFrame, task: str, folder: Path, workers: int) -> pd.Series:
@@ -85,16 +93,34 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
     return table.round(3)
 
 
+def chosen_k(tables: list[pd.DataFrame]) -> dict[str, int]:
+    """Per task, the smallest k (``chain``: 0; at most `MAX_K`) whose mean Metric 1 over
+    ``tables`` (`summary`'s, one per split) is within `TOLERANCE` of the best such k's."""
+    mean = sum(t.drop(columns="mean", errors="ignore") for t in tables) / len(tables)
+    ks = {rule: 0 if rule == "chain" else int(rule[2:]) for rule in mean.index
+          if rule == "chain" or rule[2:].isdigit() and int(rule[2:]) <= MAX_K}
+    mean = mean.loc[list(ks)]
+    return {task: min(ks[r] for r in mean.index if mean.loc[r, task] >= mean[task].max()
+                      - TOLERANCE) for task in mean.columns}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--sim-dir", type=Path, required=True,
+    parser.add_argument("--sim-dir", type=Path,
                         help="folder that keeps the candidates' runs (resumable)")
-    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--out", type=Path)
+    parser.add_argument("--choose", type=Path, nargs="+", metavar="CSV",
+                        help="print the k per task chosen from these tables, and stop")
     parser.add_argument("--fold-seed", type=int, help="seed of the grouped folds "
                         "(default: params.yaml's validate.seed)")
     parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
     parser.add_argument("--threads", type=int, help="BLAS threads per fit")
     args = parser.parse_args()
+    if args.choose:
+        print(chosen_k([pd.read_csv(f, index_col=0) for f in args.choose]))
+        return
+    if args.sim_dir is None or args.out is None:
+        parser.error("--sim-dir and --out are needed to run the trials")
     p = load_params("validate", ROOT / "params.yaml")
     learning = load_params("learning", ROOT / "params.yaml")
     labels = load_labels(ROOT / p.raw_dir)

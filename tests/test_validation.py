@@ -1,4 +1,6 @@
 """The ToolWeb validation loop: folds grouped by category, training rows by parentage, metrics."""
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -220,3 +222,22 @@ def test_accuracy_per_rating_counts_exact_ratings_and_unrated_tools_as_1():
     assert list(table.index) == [1, 2, 4] and list(table.tools) == [2, 1, 2]
     assert list(table.ours) == [1.0, 0.0, 0.5]           # the unrated tool counts as rated 1
     assert list(table.constant) == [0.0, 1.0, 0.0]
+
+
+def test_k_is_the_smallest_within_the_tolerance_of_the_best_mean():
+    from scripts.check_trials import chosen_k
+    one = pd.DataFrame({"a": [0.90, 0.93, 0.95, 0.99], "b": [0.95, 0.90, 0.90, 0.90]},
+                       index=["chain", "k=1", "k=20", "k=all"])
+    two = one.assign(a=[0.90, 0.95, 0.95, 0.99])
+    # a: k=1 averages 0.940, k=20 0.950 (every candidate is not a choice); b: the chain
+    assert chosen_k([one, two]) == {"a": 20, "b": 0}
+    assert chosen_k([two]) == {"a": 1, "b": 0}                  # 0.95 ties 0.95: the smaller
+
+
+def test_committed_check_candidates_follow_the_committed_trials():
+    from ptool.pipeline.params import load_params
+    from scripts.check_trials import chosen_k
+    root = Path(__file__).resolve().parent.parent
+    tables = [pd.read_csv(root / "reports" / "validation" / f"trials_check_seed{s}.csv",
+                          index_col=0) for s in (0, 1)]
+    assert chosen_k(tables) == dict(load_params("learning", root / "params.yaml").check_candidates)
