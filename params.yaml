@@ -118,8 +118,8 @@ learning:
   # Chosen on the validate stage's folds, ToolWeb only, from k = 0, 1, 2, 3, 5, 10, 20: the
   # smallest k whose mean over two splits is within 0.002 of the best (python -m
   # scripts.check_trials --choose reports/validation/trials_check_seed*.csv). At most 20, so
-  # that an assessment stays quick (a run is about 0.15 CPU s); every candidate (50-100) was
-  # not a choice.
+  # that an assessment stays quick (a run is about 0.15 CPU s); every candidate (a median of
+  # 59 per ToolWeb cloud) was not a choice.
   check_candidates: {hammering_nail: 0, lifting_pancake: 20, rolling_dough: 20,
                      cutting_lasagna: 5, scooping_grains: 1}
   # 1 trial per augmented p-tool (the ToolWeb p-tools keep the simulate stage's 3): 10 000 distinct
