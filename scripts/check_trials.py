@@ -17,6 +17,12 @@ such tables: the smallest k of at most `MAX_K` whose mean over the tables is wit
 `TOLERANCE` of the best (``chain``: k = 0).
 
     python -m scripts.check_trials --choose reports/validation/trials_check_seed*.csv
+
+``--rows R.parquet`` also keeps every held-out tool's rating by every rule; ``--nested
+R.parquet`` then scores the choice itself: in each fold, k is chosen by that rule from the
+other folds' held-out tools and the fold is rated with it (`nested`).
+
+    python -m scripts.check_trials --nested reports/validation/trials_check_rows_seed0.parquet
 """
 import argparse
 from pathlib import Path
@@ -104,6 +110,23 @@ def chosen_k(tables: list[pd.DataFrame]) -> dict[str, int]:
                       - TOLERANCE) for task in mean.columns}
 
 
+def nested(rows: pd.DataFrame) -> pd.DataFrame:
+    """Metric 1 per task (and the mean) of k chosen without the fold it rates: for each fold,
+    `chosen_k` of the other folds' held-out tools (``rows`` as `fold_rows` gives them); beside
+    it the training folds' constant rating."""
+    rated = []
+    for fold in sorted(rows.fold.unique()):
+        k = chosen_k([summary(rows[rows.fold != fold])])
+        rule = rows.task.map(lambda t: "chain" if k[t] == 0 else f"k={k[t]}")
+        rated.append(rows[(rows.fold == fold) & (rows.rule == rule)])
+    rated = pd.concat(rated)
+    table = pd.DataFrame({"nested": rated.groupby("task").apply(
+        lambda g: metric1(g.rating, g.truth)), "constant": rated.groupby("task").apply(
+        lambda g: metric1(g.constant, g.truth))}).T
+    table["mean"] = table.mean(axis=1)
+    return table.round(3)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--sim-dir", type=Path,
@@ -111,6 +134,9 @@ def main():
     parser.add_argument("--out", type=Path)
     parser.add_argument("--choose", type=Path, nargs="+", metavar="CSV",
                         help="print the k per task chosen from these tables, and stop")
+    parser.add_argument("--rows", type=Path, help="also write every held-out tool's ratings")
+    parser.add_argument("--nested", type=Path, metavar="ROWS",
+                        help="print the nested choice's Metric 1 from a --rows file, and stop")
     parser.add_argument("--fold-seed", type=int, help="seed of the grouped folds "
                         "(default: params.yaml's validate.seed)")
     parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
@@ -118,6 +144,9 @@ def main():
     args = parser.parse_args()
     if args.choose:
         print(chosen_k([pd.read_csv(f, index_col=0) for f in args.choose]))
+        return
+    if args.nested:
+        print(nested(pd.read_parquet(args.nested)).to_string())
         return
     if args.sim_dir is None or args.out is None:
         parser.error("--sim-dir and --out are needed to run the trials")
@@ -146,7 +175,10 @@ def main():
         for fold in range(p.folds):
             rows.append(fold_rows(task, data, fold_of, fold, cands, runs, settings))
             print(task, fold, flush=True)
-    table = summary(pd.concat(rows, ignore_index=True))
+    rows = pd.concat(rows, ignore_index=True)
+    if args.rows:
+        rows.to_parquet(args.rows)
+    table = summary(rows)
     table.to_csv(args.out)
     print(table.to_string())
 

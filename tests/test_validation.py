@@ -241,3 +241,26 @@ def test_committed_check_candidates_follow_the_committed_trials():
     tables = [pd.read_csv(root / "reports" / "validation" / f"trials_check_seed{s}.csv",
                           index_col=0) for s in (0, 1)]
     assert chosen_k(tables) == dict(load_params("learning", root / "params.yaml").check_candidates)
+
+
+def test_committed_trial_rows_choose_the_committed_check_candidates():
+    from ptool.pipeline.params import load_params
+    from scripts.check_trials import chosen_k, summary
+    root = Path(__file__).resolve().parent.parent
+    tables = [summary(pd.read_parquet(root / "reports" / "validation"
+                                      / f"trials_check_rows_seed{s}.parquet")) for s in (0, 1)]
+    assert chosen_k(tables) == dict(load_params("learning", root / "params.yaml").check_candidates)
+
+
+def test_nested_choice_rates_each_fold_by_the_k_the_other_folds_chose():
+    from scripts.check_trials import nested
+    # fold 0 prefers k=1, folds 1 and 2 the chain: held out, fold 0 is rated by the chain
+    # (2 off there); folds 1 and 2 see a tie between the two rules and take the smaller k
+    rows = pd.DataFrame([{"task": "t", "fold": f, "tool": f"x{f}", "rule": rule, "truth": 2,
+                          "rating": rating, "constant": 2}
+                         for f, good in ((0, "k=1"), (1, "chain"), (2, "chain"))
+                         for rule, rating in (("chain", 2 if good == "chain" else 4),
+                                              ("k=1", 2 if good == "k=1" else 4))])
+    table = nested(rows)
+    assert table.loc["nested", "t"] == pytest.approx((5 / 9 + 1 + 1) / 3, abs=1e-3)
+    assert table.loc["constant", "t"] == 1.0
