@@ -46,6 +46,12 @@ MAX_K = 20                                # the most an assessment checks
 TOLERANCE = 0.002                         # Metric 1 a smaller k may give up
 
 
+def rule_name(k) -> str:
+    """The name of the rule that checks a tool's ``k`` best-ranked candidates: ``chain`` for
+    0 (none checked), ``k=all`` for None (every candidate), else ``k=<k>``."""
+    return "chain" if k == 0 else f"k={k or 'all'}"
+
+
 def candidate_runs(cands: pd.DataFrame, task: str, folder: Path, workers: int) -> pd.Series:
     """Trial 0 of every candidate (index: the candidates' index); a failed run: the floor."""
     runs = simulate_many(cands, task, trials=1, out_dir=folder / task, workers=workers,
@@ -58,12 +64,12 @@ def fold_values(gp, cands: pd.DataFrame, runs: pd.Series, task: str) -> dict[str
     mean = pd.Series(gp.predict(cands[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)),
                      index=cands.index)
     clipped = mean.clip(*score_range(task))
-    values = {"chain": {}} | {f"k={k or 'all'}": {} for k in KS}
+    values = {rule_name(k): {} for k in (0, *KS)}
     for tool, rows in cands.groupby("cloud").groups.items():
         order = mean[rows].sort_values(ascending=False, kind="stable").index   # as choose ranks
-        values["chain"][tool] = float(clipped[order[0]])
+        values[rule_name(0)][tool] = float(clipped[order[0]])
         for k in KS:
-            values[f"k={k or 'all'}"][tool] = float(runs[order[:k]].max())
+            values[rule_name(k)][tool] = float(runs[order[:k]].max())
     return values
 
 
@@ -93,7 +99,7 @@ def fold_rows(task, data, fold_of, fold, cands, runs, settings) -> pd.DataFrame:
 def summary(rows: pd.DataFrame) -> pd.DataFrame:
     """Metric 1 per rule and task over all held-out tools, and the mean over tasks."""
     table = rows.groupby(["rule", "task"]).apply(lambda g: metric1(g.rating, g.truth)).unstack()
-    chain = rows[rows.rule == "chain"]
+    chain = rows[rows.rule == rule_name(0)]
     table.loc["constant"] = chain.groupby("task").apply(lambda g: metric1(g.constant, g.truth))
     table["mean"] = table.mean(axis=1)
     return table.round(3)
@@ -103,9 +109,8 @@ def chosen_k(tables: list[pd.DataFrame]) -> dict[str, int]:
     """Per task, the smallest k (``chain``: 0; at most `MAX_K`) whose mean Metric 1 over
     ``tables`` (`summary`'s, one per split) is within `TOLERANCE` of the best such k's."""
     mean = sum(t.drop(columns="mean", errors="ignore") for t in tables) / len(tables)
-    ks = {rule: 0 if rule == "chain" else int(rule[2:]) for rule in mean.index
-          if rule == "chain" or rule[2:].isdigit() and int(rule[2:]) <= MAX_K}
-    mean = mean.loc[list(ks)]
+    ks = {rule_name(k): k for k in (0, *KS) if k is not None and k <= MAX_K}
+    mean = mean.loc[[rule for rule in ks if rule in mean.index]]
     return {task: min(ks[r] for r in mean.index if mean.loc[r, task] >= mean[task].max()
                       - TOLERANCE) for task in mean.columns}
 
@@ -117,12 +122,11 @@ def nested(rows: pd.DataFrame) -> pd.DataFrame:
     rated = []
     for fold in sorted(rows.fold.unique()):
         k = chosen_k([summary(rows[rows.fold != fold])])
-        rule = rows.task.map(lambda t: "chain" if k[t] == 0 else f"k={k[t]}")
+        rule = rows.task.map(lambda t: rule_name(k[t]))
         rated.append(rows[(rows.fold == fold) & (rows.rule == rule)])
     rated = pd.concat(rated)
-    table = pd.DataFrame({"nested": rated.groupby("task").apply(
-        lambda g: metric1(g.rating, g.truth)), "constant": rated.groupby("task").apply(
-        lambda g: metric1(g.constant, g.truth))}).T
+    table = rated.groupby("task").apply(lambda g: pd.Series(
+        {"nested": metric1(g.rating, g.truth), "constant": metric1(g.constant, g.truth)})).T
     table["mean"] = table.mean(axis=1)
     return table.round(3)
 
