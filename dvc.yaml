@@ -259,6 +259,45 @@ stages:
         - reports/html/06_learning_${item}.html:
             cache: false
 
+  kinect_candidates:
+    # ToolWeb's meshes scanned with a simulated Kinect, then assessed as test scans: the
+    # validate stage rates held-out tools from them too (training data; no test set is read)
+    cmd: ptool notebook 10_kinect_candidates
+    deps:
+      - notebooks/10_kinect_candidates.ipynb
+      - data/raw
+      - data/labels      # the extra ToolWeb labels (load_labels reads them)
+      - data/candidates/toolweb.parquet   # the clean clouds' candidate counts, for comparison
+      - ptool/__init__.py
+      - ptool/assessment/__init__.py
+      - ptool/assessment/candidates.py
+      - ptool/assessment/scw.py
+      - ptool/data/__init__.py
+      - ptool/data/kinect.py
+      - ptool/data/labels.py
+      - ptool/data/toolweb_kinect.py
+      - ptool/errors.py
+      - ptool/evaluation/__init__.py
+      - ptool/evaluation/scans.py
+      - ptool/geometry
+      - ptool/io.py
+      - ptool/paths.py
+      - ptool/pipeline/__init__.py
+      - ptool/pipeline/params.py
+      - ptool/pipeline/runner.py
+      - ptool/progress.py
+      - ptool/reporting/__init__.py
+      - ptool/reporting/testset_figures.py
+      - ptool/tasks.py
+    params:
+      - kinect_candidates
+    outs:
+      - data/kinect_candidates
+      - reports/notebooks/10_kinect_candidates.ipynb:
+          cache: false
+      - reports/html/10_kinect_candidates.html:
+          cache: false
+
   validate:
     cmd: ptool notebook 08_validate
     deps:
@@ -278,6 +317,7 @@ stages:
       - data/learning/cutting_lasagna
       - data/learning/scooping_grains
       - data/candidates
+      - data/kinect_candidates
       - ptool/__init__.py
       - ptool/assessment
       - ptool/data/__init__.py
@@ -286,6 +326,7 @@ stages:
       - ptool/evaluation/__init__.py
       - ptool/evaluation/rating.py
       - ptool/evaluation/scans.py
+      - ptool/evaluation/tables.py
       - ptool/evaluation/validation.py
       - ptool/geometry
       - ptool/io.py
@@ -316,6 +357,14 @@ stages:
       - reports/validation/summary.csv:
           cache: false
       - reports/validation/accuracy_by_rating.csv:
+          cache: false
+      - reports/validation/ratings_kinect.csv:
+          cache: false
+      - reports/validation/folds_kinect.csv:
+          cache: false
+      - reports/validation/summary_kinect.csv:
+          cache: false
+      - reports/validation/accuracy_by_rating_kinect.csv:
           cache: false
       - reports/validation/calibration_hammering_nail.csv:
           cache: false

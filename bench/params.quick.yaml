@@ -99,6 +99,18 @@ candidates:
   workers: 2
   seed: 0
 
+kinect_candidates:
+  # Every labelled ToolWeb mesh scanned with a simulated Kinect v2, as ToolKinect's meshes are,
+  # then assessed as a test scan (ptool.data.toolweb_kinect): the validate stage also rates the
+  # held-out tools from these scans, so the loop sees the gap between web models and scans.
+  raw_dir: data/raw
+  web_candidates_dir: data/candidates   # the clean clouds' candidates, for comparison
+  out_dir: data/kinect_candidates
+  kinect: {}               # options of ptool.data.kinect.simulate_kinect_scan (defaults: Kinect v2)
+  workers: 2
+  seed: 0
+  figure_tools: [spatula_1_3dwh, kitchenknife_1_3dwh, chopstick_1_3dwh]
+
 learning:
   ptools: data/ptools/toolweb.parquet
   toolweb_sim_dir: data/sim
@@ -143,6 +155,7 @@ validate:
   sim_dir: data/sim
   learning_dir: data/learning
   candidates_dir: data/candidates
+  kinect_candidates_dir: data/kinect_candidates   # the same tools' simulated Kinect scans
   tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
   folds: 5
   scw_ideal_tools: 15

@@ -104,6 +104,9 @@ def test_every_stage_produced_its_outputs(smoke_run):
     assert "pooled" in validation.index
     figures = validation[["ours", "constant", "random", "physics"]]
     assert figures.apply(lambda c: c.between(0, 1)).all().all()
+    from_scans = pd.read_csv(smoke_run / "reports/validation/summary_kinect.csv", index_col="task")
+    assert "pooled" in from_scans.index      # held-out tools rated from ToolWeb's Kinect scans
+    assert from_scans[["ours", "constant"]].apply(lambda c: c.between(0, 1)).all().all()
     html = (smoke_run / "reports/html/01_datasets.html").read_text()
     assert "Gallery" in html and "image/png" in html
 

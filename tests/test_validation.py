@@ -215,13 +215,13 @@ def test_a_folds_task_function_learns_unlabelled_clouds_outside_the_held_out_cat
 
 
 def test_accuracy_per_rating_counts_exact_ratings_and_unrated_tools_as_1():
-    from ptool.evaluation.validation import rating_accuracy
+    from ptool.evaluation.tables import rating_accuracy
     rows = pd.DataFrame({"truth": [1, 1, 2, 4, 4], "ours": [1, np.nan, 3, 4, 2],
                          "constant": [2, 2, 2, 2, 2]})
-    table = rating_accuracy(rows)
-    assert list(table.index) == [1, 2, 4] and list(table.tools) == [2, 1, 2]
-    assert list(table.ours) == [1.0, 0.0, 0.5]           # the unrated tool counts as rated 1
-    assert list(table.constant) == [0.0, 1.0, 0.0]
+    table = rating_accuracy(rows, ("ours", "constant"))
+    assert list(table.index) == [1, 2, 3, 4] and list(table.tools) == [2, 1, 0, 2]
+    assert list(table.ours.fillna(-1)) == [1.0, 0.0, -1, 0.5]   # unrated counts as rated 1
+    assert list(table.constant.fillna(-1)) == [0.0, 1.0, -1, 0.0]
 
 
 def test_k_is_the_smallest_within_the_tolerance_of_the_best_mean():
@@ -264,3 +264,23 @@ def test_nested_choice_rates_each_fold_by_the_k_the_other_folds_chose():
     table = nested(rows)
     assert table.loc["nested", "t"] == pytest.approx((5 / 9 + 1 + 1) / 3, abs=1e-3)
     assert table.loc["constant", "t"] == 1.0
+
+
+def test_a_scan_rates_the_tools_it_assessed_and_leaves_the_others_unrated():
+    from ptool.evaluation.validation import scan_ratings
+
+    class Scores:
+        def score(self, descriptors):
+            return float(descriptors.sum())
+
+    held = pd.DataFrame({"tool": ["a", "b", "c"], "truth": [1, 3, 4], "constant": 2})
+    chosen = pd.DataFrame({"value": [2.5, 0.4], "predicted": [2.0, 0.5], "std": [0.1, 0.2],
+                           "check": ["", "simulation failed (timeout)"]}, index=["c", "a"])
+    frame = scan_ratings(held, chosen, (1.0, 2.0, 3.0), (0.3, 0.5, 0.7), (Scores(), (1, 2, 3)),
+                         {"a": np.array([2.5]), "b": np.array([0.5])})
+    assert list(frame.ours.fillna(0)) == [1, 0, 3]          # b has no candidates: unrated
+    assert list(frame.sim_thresholds.fillna(0)) == [2, 0, 4]
+    assert list(frame.scw.fillna(0)) == [3, 1, 0]           # c has no ScW descriptors
+    assert list(frame["check"].fillna("-")) == ["simulation failed (timeout)", "-", ""]
+    assert "scw" not in scan_ratings(held, chosen, (1, 2, 3), (1, 2, 3), None, {})
+    assert "ours" not in held                               # the input is left as it was

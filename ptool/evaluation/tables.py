@@ -56,16 +56,23 @@ def table2(predictions: pd.DataFrame, dataset: str = "toolartec", draws: int = 1
     return pd.DataFrame(rows).set_index("task")
 
 
-def table3(predictions: pd.DataFrame, dataset: str = "toolartec") -> pd.DataFrame:
-    """Accuracy per true rating (fraction of tools rated exactly right), paper's four tasks."""
-    group = predictions[(predictions.dataset == dataset) & predictions.task.isin(PAPER_TASKS)]
-    rows = []
+def rating_accuracy(rows: pd.DataFrame, methods) -> pd.DataFrame:
+    """Per true rating 1-4 (``truth``), its tools and the share of them each of ``methods``
+    rates exactly right (an unrated tool: rated 1; NaN for a rating no tool has)."""
+    table = []
     for rating in (1, 2, 3, 4):
-        sel = group[group.truth == rating]
-        rows.append({"rating": rating, "tools": len(sel),
-                     **{m: float(np.mean(sel[m] == rating)) if len(sel) else np.nan
-                        for m in ("ours", "scw", "constant")}})
-    return pd.DataFrame(rows).set_index("rating")
+        sel = rows[rows.truth == rating]
+        table.append({"rating": rating, "tools": len(sel),
+                      **{m: float(np.mean(sel[m].fillna(1) == rating)) if len(sel) else np.nan
+                         for m in methods}})
+    return pd.DataFrame(table).set_index("rating")
+
+
+def table3(predictions: pd.DataFrame, dataset: str = "toolartec") -> pd.DataFrame:
+    """Accuracy per true rating (`rating_accuracy`) of ours, ScW and the constant on one test
+    set, paper's four tasks."""
+    group = predictions[(predictions.dataset == dataset) & predictions.task.isin(PAPER_TASKS)]
+    return rating_accuracy(group, ("ours", "scw", "constant"))
 
 
 def beside_paper(ours: pd.DataFrame, paper: pd.DataFrame) -> pd.DataFrame:

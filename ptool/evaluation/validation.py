@@ -21,7 +21,7 @@ learning keeps); (c) ``ours``: its best over the automatic candidates (the whole
 the chain did before its thresholds were calibrated on its own output. No simulation is run
 here: every value comes from the simulate and learning stages' runs.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -155,18 +155,34 @@ def gp_tools(data: FoldData, held_out: list[str]) -> set[str]:
     return {c for c in data.ptools.cloud.unique() if category(c) not in categories}
 
 
-def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
-              scans: pd.DataFrame, scw_train: dict, scw_test: dict,
-              settings: dict, checked: dict | None = None) -> pd.DataFrame:
-    """Every method's rating of the held-out tools of one fold: one row per tool.
+@dataclass(frozen=True)
+class ScanSet:
+    """The held-out tools' candidates as one kind of scan gives them.
 
-    ``scans`` and ``scw_test`` are every tool's candidates and ScW descriptors as a test scan's
-    (`ptool.evaluation.scans`), ``scw_train`` its ScW descriptors from its given segments (or
-    its automatic ones where it has none);
-    ``settings`` holds threshold_steps, fit_size, seed, gp (TaskFunction parameters),
-    scw_ideal_tools, scw_nu, check_candidates (best-ranked candidates simulated per tool,
-    `ptool.assessment.choice.chosen_values`) and workers (processes they run in);
-    ``checked`` keeps the task's checks from fold to fold (`chosen_values`).
+    table : every tool's candidate p-tools (`ptool.evaluation.scans`; ``cloud`` names the tool)
+    scw : tool -> its ScW descriptors from the same scan
+    checked : this task's checks of ``table``'s rows so far (`chosen_values`), kept from fold
+        to fold (each run is deterministic)
+    """
+
+    table: pd.DataFrame
+    scw: dict
+    checked: dict = field(default_factory=dict)
+
+
+def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
+              scans: dict[str, ScanSet], scw_train: dict, settings: dict) -> dict[str, pd.DataFrame]:
+    """Every method's rating of the held-out tools of one fold, from each kind of scan in
+    ``scans`` (name -> `ScanSet`, the clean clouds first): one table per name, one row per tool.
+
+    The fold's task function, thresholds, constant and ScW are learnt once. The chain's
+    thresholds are calibrated on the training tools' chosen values from the first kind (the
+    clean clouds, as the learning stage calibrates the shipped model's), so a later kind is
+    rated as a scan is in use. ``scw_train`` holds every tool's ScW descriptors from its given
+    segments (or its automatic ones where it has none); ``settings`` holds threshold_steps,
+    fit_size, seed, gp (TaskFunction parameters), scw_ideal_tools, scw_nu, check_candidates
+    (best-ranked candidates simulated per tool, `ptool.assessment.choice.chosen_values`) and
+    workers (processes they run in).
     """
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of.get(t, -1) != fold}
@@ -181,35 +197,58 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
                         settings["scw_ideal_tools"], settings["scw_nu"])
     except PtoolError:  # no training tool rated 4: ScW has nothing to learn from in this fold
         scw = None
-    chosen = chosen_values(scans[scans.cloud.isin(train | set(test))], gp, task,
-                           settings["check_candidates"], score_range(task), settings["seed"],
-                           settings["workers"], checked)
-    chain = chain_calibration(chosen.value, train_labels, settings["threshold_steps"])[0].thresholds
-    rows = []
-    for tool in test:
-        row = {"task": task, "fold": fold, "tool": tool, "category": category(tool),
-               "truth": int(labels[tool]), "constant": constant, "train_ptools": n_train}
+    chosen, first = {}, next(iter(scans))
+    for name, scan in scans.items():
+        tools = set(test) | (train if name == first else set())
+        chosen[name] = chosen_values(scan.table[scan.table.cloud.isin(tools)], gp, task,
+                                     settings["check_candidates"], score_range(task),
+                                     settings["seed"], settings["workers"], scan.checked)
+    chain = chain_calibration(chosen[first].value, train_labels, settings["threshold_steps"])[0]
+    held = pd.DataFrame({"task": task, "fold": fold, "tool": test,
+                         "category": [category(t) for t in test],
+                         "truth": labels[test].astype(int).to_numpy(), "constant": constant,
+                         "train_ptools": n_train})
+    held = physics_ratings(held, data, by_tool, gp, cal.thresholds)
+    return {name: scan_ratings(held, chosen[name], chain.thresholds, cal.thresholds, scw,
+                               scans[name].scw) for name in scans}
+
+
+def physics_ratings(held: pd.DataFrame, data: FoldData, by_tool: dict, gp: TaskFunction,
+                    thresholds) -> pd.DataFrame:
+    """``held`` (one row per held-out ``tool``) with ``physics_value`` and ``gp_toolweb_value``
+    (the best simulated and predicted value over the tool's own ToolWeb p-tools) and their
+    ratings by the simulation-calibrated ``thresholds``; NaN for a tool without p-tools."""
+    held = held.copy()
+    for i, tool in enumerate(held.tool):
         own = data.ptools[data.ptools.cloud == tool]
         if len(own):
-            row["physics_value"] = float(by_tool[tool].max())
-            row["gp_toolweb_value"] = float(gp.predict(own[list(VECTOR_NAMES)].to_numpy()).max())
-        if tool in chosen.index:
-            value = chosen.value[tool]
-            row |= {"value": value, "predicted": chosen.predicted[tool],
-                    "std": chosen["std"][tool], "check": chosen.check[tool],
-                    "ours": int(ratings_from_thresholds([value], chain)[0]),
-                    "sim_thresholds": int(ratings_from_thresholds([value], cal.thresholds)[0])}
-        if scw is not None and tool in scw_test:
-            score = scw[0].score(scw_test[tool])
-            row["scw"] = int(ratings_from_thresholds([score], scw[1])[0])
-        rows.append(row)
-    frame = pd.DataFrame(rows)
+            held.loc[i, "physics_value"] = float(by_tool[tool].max())
+            held.loc[i, "gp_toolweb_value"] = float(gp.predict(own[list(VECTOR_NAMES)].to_numpy()).max())
     for method in ("physics", "gp_toolweb"):
         column = VALUES[method]
-        if column in frame:
-            known = frame[column].notna()
-            frame.loc[known, method] = ratings_from_thresholds(frame.loc[known, column],
-                                                                cal.thresholds)
+        if column in held:
+            known = held[column].notna()
+            held.loc[known, method] = ratings_from_thresholds(held.loc[known, column], thresholds)
+    return held
+
+
+def scan_ratings(held: pd.DataFrame, chosen: pd.DataFrame, chain, sim_thresholds, scw,
+                 scw_test: dict) -> pd.DataFrame:
+    """``held`` with each tool's chosen candidate from one kind of scan (``chosen``, index:
+    tool; ``value``, ``predicted``, ``std``, ``check``), its rating by the ``chain`` and the
+    ``sim_thresholds`` thresholds, and its ScW rating (``scw``: (model, thresholds) or None)
+    from ``scw_test``; NaN where the tool could not be assessed."""
+    frame = held.copy()
+    rated = frame.tool.isin(chosen.index).to_numpy()
+    picked = chosen.loc[frame.tool[rated]]
+    for column in ("value", "predicted", "std", "check"):
+        frame.loc[rated, column] = picked[column].to_numpy()
+    frame.loc[rated, "ours"] = ratings_from_thresholds(picked["value"], chain)
+    frame.loc[rated, "sim_thresholds"] = ratings_from_thresholds(picked["value"], sim_thresholds)
+    if scw is not None:
+        known = frame.tool.isin(list(scw_test)).to_numpy()
+        scores = [scw[0].score(scw_test[t]) for t in frame.tool[known]]
+        frame.loc[known, "scw"] = ratings_from_thresholds(scores, scw[1]) if scores else []
     return frame
 
 
@@ -235,15 +274,6 @@ def fold_metrics(rows: pd.DataFrame, draws: int, seed: int) -> pd.DataFrame:
                                                                truth[known]).statistic)
         records.append(record)
     return pd.DataFrame(records)
-
-
-def rating_accuracy(rows: pd.DataFrame) -> pd.DataFrame:
-    """Table III on the folds: per true rating, its held-out tools (every task and fold
-    together) and the share of them each method rates exactly right (unrated: rated 1)."""
-    methods = [m for m in METHODS if m in rows]
-    return pd.DataFrame([{"rating": int(rating), "tools": len(g),
-                          **{m: float(np.mean(g[m].fillna(1) == rating)) for m in methods}}
-                         for rating, g in rows.groupby("truth")]).set_index("rating")
 
 
 def summary(metrics: pd.DataFrame) -> pd.DataFrame:

@@ -8,8 +8,10 @@ from ptool.data.kinect import lay_on_table
 from ptool.io import load_cloud
 
 
-def plot_scan_vs_kinect(tools, artec_dir, kinect_dir, max_points: int = 4000, seed: int = 0):
-    """Figure: for each tool, its Artec scan and its simulated Kinect scan, seen from above.
+def plot_scan_vs_kinect(tools, artec_dir, kinect_dir, max_points: int = 4000, seed: int = 0,
+                        titles=("Artec", "Kinect (sim.)")):
+    """Figure: for each tool, its scan or mesh in ``artec_dir`` and its simulated Kinect scan,
+    seen from above, the columns titled ``titles``.
 
     Both clouds are put flat in their principal frame (the Kinect scan is already in its
     table frame) and coloured by height.
@@ -17,10 +19,10 @@ def plot_scan_vs_kinect(tools, artec_dir, kinect_dir, max_points: int = 4000, se
     rng = np.random.default_rng(seed)
     fig, axes = plt.subplots(len(tools), 2, figsize=(9, 2.2 * len(tools)), squeeze=False)
     for row, tool in zip(axes, tools):
-        for ax, folder, title in ((row[0], artec_dir, "Artec"), (row[1], kinect_dir, "Kinect (sim.)")):
+        for col, (ax, folder, title) in enumerate(zip(row, (artec_dir, kinect_dir), titles)):
             cloud = load_cloud(Path(folder) / f"{tool}.ply")
             pts = cloud.points
-            if title == "Artec":
+            if col == 0:                      # the Kinect scan is in its table frame
                 rot, shift = lay_on_table(pts)
                 pts = pts @ rot.T + shift
             if len(pts) > max_points:
