@@ -284,3 +284,53 @@ def test_a_scan_rates_the_tools_it_assessed_and_leaves_the_others_unrated():
     assert list(frame["check"].fillna("-")) == ["simulation failed (timeout)", "-", ""]
     assert "scw" not in scan_ratings(held, chosen, (1, 2, 3), (1, 2, 3), None, {})
     assert "ours" not in held                               # the input is left as it was
+
+
+def test_a_fold_calibrates_on_one_kind_of_scan_and_checks_the_others_on_held_out_tools(monkeypatch):
+    from types import SimpleNamespace
+
+    import ptool.evaluation.validation as validation
+
+    tools = ["bottle_1_3dwh", "bottle_2_3dwh", "mug_1_3dwh", "mug_2_3dwh"]
+    labels = pd.DataFrame({"tool": tools, "rating": [1, 2, 3, 4]})
+    fold_of = {"bottle_1_3dwh": 0, "bottle_2_3dwh": 0, "mug_1_3dwh": 1, "mug_2_3dwh": 1}
+    seen, calibrated = [], []
+
+    def chosen_values(table, gp, task, k, value_range, seed, workers, checked):
+        seen.append((sorted(table.cloud.unique()), id(checked)))
+        index = sorted(table.cloud.unique())
+        return pd.DataFrame({"candidate": 0, "value": 2.5, "predicted": 2.0, "std": 0.1,
+                             "check": ""}, index=index)
+
+    def chain_calibration(values, train_labels, steps):
+        calibrated.append(sorted(values.index))
+        return SimpleNamespace(thresholds=(1.0, 2.0, 3.0)), None
+
+    monkeypatch.setattr(validation, "chosen_values", chosen_values)
+    monkeypatch.setattr(validation, "chain_calibration", chain_calibration)
+    monkeypatch.setattr(validation, "fold_baselines",
+                        lambda *a: (SimpleNamespace(thresholds=(0.5, 1.0, 1.5)), 2))
+    monkeypatch.setattr(validation, "fit_fold_gp", lambda *a: (None, 7))
+    monkeypatch.setattr(validation, "best_values", lambda ptools: {})
+    monkeypatch.setattr(validation, "train_scw", lambda *a: (_ for _ in ()).throw(
+        validation.PtoolError("no tool rated 4")))
+    data = validation.FoldData(pd.DataFrame({"cloud": pd.Series([], dtype=str)}),
+                               pd.DataFrame(), labels)
+    web = pd.DataFrame({"cloud": tools})
+    scans = {"web": validation.ScanSet(web, {}),
+             "kinect": validation.ScanSet(web[web.cloud != "bottle_2_3dwh"], {}),
+             "none": validation.ScanSet(web[web.cloud == "mug_1_3dwh"], {})}
+    settings = {"threshold_steps": 10, "fit_size": 10, "seed": 0, "gp": {},
+                "scw_ideal_tools": 1, "scw_nu": 0.2, "check_candidates": 1, "workers": 1}
+    rated = validation.rate_fold("scooping_grains", data, fold_of, 0, scans, scw_train={},
+                                 settings=settings, calibrate_on="web")
+    assert seen[0][0] == tools                                   # training tools too
+    assert seen[1][0] == ["bottle_1_3dwh"]                       # held-out tools alone
+    assert len(seen) == 2                                        # "none" holds no held-out tool
+    assert len({checked for _, checked in seen}) == 2            # a cache per kind
+    assert calibrated == [tools]
+    assert list(rated["web"].ours) == [3, 3]
+    assert list(rated["kinect"].ours.fillna(0)) == [3, 0]        # bottle_2 was not scanned
+    assert rated["none"].ours.isna().all() and list(rated["none"].truth) == [1, 2]
+    with pytest.raises(validation.PtoolError, match="calibrate_on"):
+        validation.rate_fold("scooping_grains", data, fold_of, 0, scans, {}, settings, "scan")

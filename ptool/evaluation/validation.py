@@ -10,7 +10,9 @@ its automatic segmentation). The fold's task function follows the learning stage
 (`training_rows`) over every cloud outside the held-out categories, the ones without the
 task's label included (10 for hammering), as the shipped model learns from them. A held-out
 tool is then rated as a test scan is: from its cloud alone (automatic segmentation and
-candidates, its given segments ignored, `ptool.evaluation.scans`) and its mass.
+candidates, its given segments ignored, `ptool.evaluation.scans`) and its mass, and again
+from a simulated Kinect scan of its mesh (`ptool.data.toolweb_kinect`), so the loop sees the
+gap between web models and scans.
 
 Besides Metric 1 of every method, a signal budget says where a loss happens, each against the
 labels: (a) ``physics``: the tool's best simulated value over its own ToolWeb p-tools, through
@@ -18,8 +20,9 @@ thresholds calibrated on the training tools' best simulated values (what the wor
 (b) ``gp_toolweb``: the task function's best over the same p-tools, same thresholds (what the
 learning keeps); (c) ``ours``: its best over the automatic candidates (the whole chain).
 ``sim_thresholds`` rates the chain's chosen value by the simulation-calibrated thresholds, as
-the chain did before its thresholds were calibrated on its own output. No simulation is run
-here: every value comes from the simulate and learning stages' runs.
+the chain did before its thresholds were calibrated on its own output. Every training value
+comes from the simulate and learning stages' runs; the only simulations run here are the
+chain's checks of the best-ranked candidates, as an assessment runs them.
 """
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -157,7 +160,8 @@ def gp_tools(data: FoldData, held_out: list[str]) -> set[str]:
 
 @dataclass(frozen=True)
 class ScanSet:
-    """The held-out tools' candidates as one kind of scan gives them.
+    """Every tool's candidates as one kind of scan (clean cloud, simulated Kinect scan) gives
+    them; make one per task, since ``checked`` holds that task's runs.
 
     table : every tool's candidate p-tools (`ptool.evaluation.scans`; ``cloud`` names the tool)
     scw : tool -> its ScW descriptors from the same scan
@@ -170,20 +174,27 @@ class ScanSet:
     checked: dict = field(default_factory=dict)
 
 
+NO_CHOICE = pd.DataFrame(columns=["candidate", "value", "predicted", "std", "check"])
+
+
 def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
-              scans: dict[str, ScanSet], scw_train: dict, settings: dict) -> dict[str, pd.DataFrame]:
+              scans: dict[str, ScanSet], scw_train: dict, settings: dict,
+              calibrate_on: str = "web") -> dict[str, pd.DataFrame]:
     """Every method's rating of the held-out tools of one fold, from each kind of scan in
-    ``scans`` (name -> `ScanSet`, the clean clouds first): one table per name, one row per tool.
+    ``scans`` (name -> `ScanSet`): one table per name, one row per tool.
 
     The fold's task function, thresholds, constant and ScW are learnt once. The chain's
-    thresholds are calibrated on the training tools' chosen values from the first kind (the
-    clean clouds, as the learning stage calibrates the shipped model's), so a later kind is
-    rated as a scan is in use. ``scw_train`` holds every tool's ScW descriptors from its given
+    thresholds are calibrated on the training tools' chosen values from the ``calibrate_on``
+    kind (the clean clouds, as the learning stage calibrates the shipped model's); every other
+    kind is checked on the held-out tools alone and rated through them, as a scan is in use.
+    ``scw_train`` holds every tool's ScW descriptors from its given
     segments (or its automatic ones where it has none); ``settings`` holds threshold_steps,
     fit_size, seed, gp (TaskFunction parameters), scw_ideal_tools, scw_nu, check_candidates
     (best-ranked candidates simulated per tool, `ptool.assessment.choice.chosen_values`) and
     workers (processes they run in).
     """
+    if calibrate_on not in scans:
+        raise PtoolError(f"calibrate_on = {calibrate_on!r} is not one of the scans {list(scans)}")
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of.get(t, -1) != fold}
     test = sorted(t for t in labels.index if fold_of.get(t) == fold)
@@ -197,13 +208,15 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
                         settings["scw_ideal_tools"], settings["scw_nu"])
     except PtoolError:  # no training tool rated 4: ScW has nothing to learn from in this fold
         scw = None
-    chosen, first = {}, next(iter(scans))
+    chosen = {}
     for name, scan in scans.items():
-        tools = set(test) | (train if name == first else set())
-        chosen[name] = chosen_values(scan.table[scan.table.cloud.isin(tools)], gp, task,
-                                     settings["check_candidates"], score_range(task),
-                                     settings["seed"], settings["workers"], scan.checked)
-    chain = chain_calibration(chosen[first].value, train_labels, settings["threshold_steps"])[0]
+        tools = set(test) | (train if name == calibrate_on else set())
+        table = scan.table[scan.table.cloud.isin(tools)]
+        chosen[name] = chosen_values(table, gp, task, settings["check_candidates"],
+                                     score_range(task), settings["seed"], settings["workers"],
+                                     scan.checked) if len(table) else NO_CHOICE
+    chain = chain_calibration(chosen[calibrate_on].value, train_labels,
+                              settings["threshold_steps"])[0]
     held = pd.DataFrame({"task": task, "fold": fold, "tool": test,
                          "category": [category(t) for t in test],
                          "truth": labels[test].astype(int).to_numpy(), "constant": constant,
@@ -219,7 +232,7 @@ def physics_ratings(held: pd.DataFrame, data: FoldData, by_tool: dict, gp: TaskF
     (the best simulated and predicted value over the tool's own ToolWeb p-tools) and their
     ratings by the simulation-calibrated ``thresholds``; NaN for a tool without p-tools."""
     held = held.copy()
-    for i, tool in enumerate(held.tool):
+    for i, tool in held.tool.items():
         own = data.ptools[data.ptools.cloud == tool]
         if len(own):
             held.loc[i, "physics_value"] = float(by_tool[tool].max())
@@ -232,18 +245,18 @@ def physics_ratings(held: pd.DataFrame, data: FoldData, by_tool: dict, gp: TaskF
     return held
 
 
-def scan_ratings(held: pd.DataFrame, chosen: pd.DataFrame, chain, sim_thresholds, scw,
-                 scw_test: dict) -> pd.DataFrame:
+def scan_ratings(held: pd.DataFrame, chosen: pd.DataFrame, chain_thresholds, sim_thresholds,
+                 scw, scw_test: dict) -> pd.DataFrame:
     """``held`` with each tool's chosen candidate from one kind of scan (``chosen``, index:
-    tool; ``value``, ``predicted``, ``std``, ``check``), its rating by the ``chain`` and the
-    ``sim_thresholds`` thresholds, and its ScW rating (``scw``: (model, thresholds) or None)
+    tool; ``value``, ``predicted``, ``std``, ``check``), its rating by the ``chain_thresholds``
+    and the ``sim_thresholds``, and its ScW rating (``scw``: (model, thresholds) or None)
     from ``scw_test``; NaN where the tool could not be assessed."""
     frame = held.copy()
     rated = frame.tool.isin(chosen.index).to_numpy()
     picked = chosen.loc[frame.tool[rated]]
     for column in ("value", "predicted", "std", "check"):
         frame.loc[rated, column] = picked[column].to_numpy()
-    frame.loc[rated, "ours"] = ratings_from_thresholds(picked["value"], chain)
+    frame.loc[rated, "ours"] = ratings_from_thresholds(picked["value"], chain_thresholds)
     frame.loc[rated, "sim_thresholds"] = ratings_from_thresholds(picked["value"], sim_thresholds)
     if scw is not None:
         known = frame.tool.isin(list(scw_test)).to_numpy()
