@@ -6,8 +6,9 @@ import pytest
 from ptool.learning.gp import TaskFunction
 from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
 from ptool.errors import PtoolError
-from ptool.learning.stage import (balanced_set, calibrate, gp_settings, ptool_keys,
-                                  simulate_reusing, task_model, training_values)
+from ptool.assessment.choice import Check
+from ptool.learning.stage import (balanced_set, calibrate, gp_settings, load_checks, ptool_keys,
+                                  save_checks, simulate_reusing, task_model, training_values)
 
 
 def ptool_table(n, seed=0):
@@ -83,3 +84,19 @@ def test_each_task_fits_with_its_own_length_scale_floor():
     assert smooth.theta_[1:-1].min() >= np.log(3.0) - 1e-9
     with pytest.raises(PtoolError, match="no floor for task 'rolling_dough'"):
         gp_settings({}, floors, "rolling_dough")
+
+
+def test_saved_checks_come_back_only_for_the_same_ptool_and_seed(tmp_path):
+    scans = ptool_table(6)
+    checked = {1: Check(0.25, ""), 4: Check(0.0, "simulation failed (timeout)")}
+    path = tmp_path / "checks.parquet"
+    save_checks(checked, scans, 3, path)
+    assert load_checks(path, scans, 3) == checked
+    assert load_checks(path, scans, 0) == {}                    # another seed's runs
+    moved = scans.copy()
+    moved.loc[4, VECTOR_NAMES[0]] += 0.01                       # row 4 is now another p-tool
+    assert load_checks(path, moved, 3) == {1: checked[1]}
+    assert load_checks(path, scans.drop(index=1), 3) == {4: checked[4]}
+    assert load_checks(tmp_path / "none.parquet", scans, 3) == {}
+    save_checks({}, scans, 3, path)                             # k = 0: nothing checked
+    assert load_checks(path, scans, 3) == {}

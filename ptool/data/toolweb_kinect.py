@@ -33,11 +33,11 @@ def scan_mesh(item: tuple) -> tuple[str, int, str]:
 
 
 def scan_meshes(meshes: dict[str, Path], folder, seed: int = 0, workers: int = 2,
-                kinect: dict | None = None) -> tuple[dict[str, Path], list[str]]:
+                kinect: dict | None = None) -> tuple[dict[str, Path], dict[str, int], list[str]]:
     """Scan each mesh (tool -> .ply path) into ``folder``/<tool>.ply in ``workers`` processes.
 
-    Returns (tool -> its scan's path, errors as "tool: reason" strings). The scans do not
-    depend on ``workers``.
+    Returns (tool -> its scan's path, tool -> its scan's number of points, errors as
+    "tool: reason" strings). The scans do not depend on ``workers``.
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -48,5 +48,6 @@ def scan_meshes(meshes: dict[str, Path], folder, seed: int = 0, workers: int = 2
             results = list(progress(pool.map(scan_mesh, items), len(items), "kinect scans"))
     else:
         results = [scan_mesh(item) for item in progress(items, desc="kinect scans")]
-    paths = {tool: folder / f"{tool}.ply" for tool, _, error in results if not error}
-    return paths, [f"{tool}: {error}" for tool, _, error in results if error]
+    scanned = [(tool, n) for tool, n, error in results if not error]
+    return ({tool: folder / f"{tool}.ply" for tool, _ in scanned}, dict(scanned),
+            [f"{tool}: {error}" for tool, _, error in results if error])

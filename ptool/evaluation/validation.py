@@ -232,11 +232,13 @@ def physics_ratings(held: pd.DataFrame, data: FoldData, by_tool: dict, gp: TaskF
     (the best simulated and predicted value over the tool's own ToolWeb p-tools) and their
     ratings by the simulation-calibrated ``thresholds``; NaN for a tool without p-tools."""
     held = held.copy()
-    for i, tool in held.tool.items():
-        own = data.ptools[data.ptools.cloud == tool]
-        if len(own):
-            held.loc[i, "physics_value"] = float(by_tool[tool].max())
-            held.loc[i, "gp_toolweb_value"] = float(gp.predict(own[list(VECTOR_NAMES)].to_numpy()).max())
+    own = data.ptools[data.ptools.cloud.isin(held.tool)]
+    if len(own):
+        predicted = pd.Series(gp.predict(own[list(VECTOR_NAMES)].to_numpy()), index=own.index)
+        best = predicted.groupby(own.cloud).max()
+        with_own = held.tool.isin(best.index)
+        held.loc[with_own, "physics_value"] = [float(by_tool[t].max()) for t in held.tool[with_own]]
+        held.loc[with_own, "gp_toolweb_value"] = best[held.tool[with_own]].to_numpy()
     for method in ("physics", "gp_toolweb"):
         column = VALUES[method]
         if column in held:
@@ -258,10 +260,10 @@ def scan_ratings(held: pd.DataFrame, chosen: pd.DataFrame, chain_thresholds, sim
         frame.loc[rated, column] = picked[column].to_numpy()
     frame.loc[rated, "ours"] = ratings_from_thresholds(picked["value"], chain_thresholds)
     frame.loc[rated, "sim_thresholds"] = ratings_from_thresholds(picked["value"], sim_thresholds)
-    if scw is not None:
-        known = frame.tool.isin(list(scw_test)).to_numpy()
+    known = frame.tool.isin(list(scw_test)).to_numpy()
+    if scw is not None and known.any():
         scores = [scw[0].score(scw_test[t]) for t in frame.tool[known]]
-        frame.loc[known, "scw"] = ratings_from_thresholds(scores, scw[1]) if scores else []
+        frame.loc[known, "scw"] = ratings_from_thresholds(scores, scw[1])
     return frame
 
 

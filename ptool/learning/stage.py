@@ -13,12 +13,15 @@ training files (failed p-tools have Y = 0). Keeping them teaches the model where
 which the lifting task (60 % failures in the authors' runs) needs.
 """
 import hashlib
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from scipy.stats import spearmanr
 
+from ptool.assessment.choice import Check
 from ptool.errors import PtoolError
+from ptool.io import atomic_write
 from ptool.learning.balance import balanced_selection
 from ptool.sim.batch import simulate_many
 from ptool.sim.run import task_module
@@ -37,6 +40,35 @@ def ptool_keys(table: pd.DataFrame) -> pd.Series:
     text = table[KINDS].astype(str).agg("|".join, axis=1)
     return pd.Series([hashlib.sha1(f"{k}|{v.tobytes().hex()}".encode()).hexdigest()
                       for k, v in zip(text, rounded)], index=table.index)
+
+
+def save_checks(checked: dict, scans: pd.DataFrame, seed: int, path) -> None:
+    """Write one task's candidate checks (``checked``: row of ``scans`` -> `Check`, as
+    `chosen_values` fills it, run with ``seed``) to the parquet file ``path``, each with its
+    p-tool's key, so that the validate stage reuses the runs (`load_checks`)."""
+    rows = sorted(checked)
+    keys = ptool_keys(scans.loc[rows]).to_numpy() if rows else []
+    frame = pd.DataFrame({"row": np.array(rows, dtype=np.int64), "key": keys, "seed": seed,
+                          "value": [checked[r].value for r in rows],
+                          "reason": [checked[r].reason for r in rows]})
+    with atomic_write(path) as tmp:
+        frame.to_parquet(tmp)
+
+
+def load_checks(path, scans: pd.DataFrame, seed: int) -> dict:
+    """The checks `save_checks` wrote that are runs of rows of ``scans`` with ``seed``, as
+    row -> `Check` (a row holding another p-tool, or another seed's run, is left out); {}
+    without the file."""
+    path = Path(path)
+    if not path.is_file():
+        return {}
+    frame = pd.read_parquet(path)
+    frame = frame[(frame.seed == seed) & frame.row.isin(scans.index)]
+    if frame.empty:
+        return {}
+    frame = frame[frame.key.to_numpy() == ptool_keys(scans.loc[frame.row]).to_numpy()]
+    return {int(r): Check(float(v), str(why))
+            for r, v, why in zip(frame.row, frame.value, frame.reason)}
 
 
 def training_values(sim: pd.DataFrame) -> np.ndarray:
