@@ -334,3 +334,22 @@ def test_a_fold_calibrates_on_one_kind_of_scan_and_checks_the_others_on_held_out
     assert rated["none"].ours.isna().all() and list(rated["none"].truth) == [1, 2]
     with pytest.raises(validation.PtoolError, match="calibrate_on"):
         validation.rate_fold("scooping_grains", data, fold_of, 0, scans, {}, settings, "scan")
+
+
+def test_scan_calibration_trials_pool_each_training_tool_once_per_kind_of_scan():
+    from scripts.scan_calibration_trials import rule_thresholds
+    from ptool.learning.calibration import calibrate_thresholds
+
+    tools = [f"t{i}" for i in range(8)]
+    labels = pd.Series([1, 1, 2, 2, 3, 3, 4, 4], index=tools)
+    web = pd.DataFrame({"value": np.arange(8.0)}, index=tools)
+    kinect = pd.DataFrame({"value": np.arange(6.0) / 2}, index=tools[:6])   # t6, t7 unscanned
+    cuts = rule_thresholds({"web": web, "kinect": kinect}, tools[:7], labels, steps=20)
+    alone = calibrate_thresholds({t: [web.value[t]] for t in tools[:7]}, labels[:7].to_dict(),
+                                 steps=20).thresholds
+    assert tuple(cuts["web"]) == tuple(alone)                # t7 is not a training tool
+    assert cuts["kinect"][0] < cuts["web"][0]                # the scans' values are halved
+    pooled = calibrate_thresholds(
+        [[v] for v in list(web.value[:7]) + list(kinect.value)],
+        list(labels[:7]) + list(labels[:6]), steps=20).thresholds
+    assert tuple(cuts["pooled"]) == tuple(pooled)           # 13 observations: 7 clean, 6 scans

@@ -1,0 +1,128 @@
+"""Trials of calibrating the chain's thresholds on scans too (validate stage's folds; ToolWeb only).
+
+The shipped model's thresholds are calibrated on the training tools' chosen values from their
+clean clouds, but a robot rates scans, and a one-sided scan's values differ (a scanned rolling
+pin rolls about half as far). Here each fold's chain thresholds are calibrated three ways on
+the training tools alone: on their clean clouds (``web``, as the validate stage does), on their
+simulated Kinect scans (``kinect``), and on both, each (tool, kind) one observation with the
+tool's label (``pooled``). Every held-out tool is then rated from its clean cloud and from its
+scan by each. Folds, task functions, checks and seeds are the validate stage's, so the ``web``
+rows reproduce its ``ours`` column. Prints Metric 1 per task, mean over folds, and writes every
+held-out rating.
+
+The checks of both kinds are kept in ``--checks-dir`` (one file per task and kind,
+`ptool.learning.stage.save_checks`), so a second run re-simulates nothing.
+
+    python -m scripts.scan_calibration_trials --checks-dir /tmp/scan_checks --out trials.parquet
+"""
+import argparse
+from pathlib import Path
+
+import pandas as pd
+
+from ptool.assessment.choice import chosen_values
+from ptool.data.labels import load_labels
+from ptool.evaluation.scans import load_scans
+from ptool.evaluation.validation import (FoldData, fit_fold_gp, gp_tools, grouped_folds,
+                                         learning_runs, training_runs)
+from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
+from ptool.learning.stage import (checked_candidates, gp_settings, load_checks, save_checks,
+                                  score_range)
+from ptool.pipeline.params import load_params
+
+ROOT = Path(__file__).resolve().parents[1]
+KINDS = ("web", "kinect")
+RULES = ("web", "kinect", "pooled")
+
+
+def rule_thresholds(chosen: dict, train: list[str], labels: pd.Series, steps: int) -> dict:
+    """Each rule's thresholds from the training tools' chosen values (``chosen``: kind ->
+    `chosen_values` table, index: tool)."""
+    def calibrate(kinds):
+        values = {(t, k): [chosen[k].value[t]] for k in kinds for t in train
+                  if t in chosen[k].index}
+        return calibrate_thresholds(values, {key: int(labels[key[0]]) for key in values},
+                                    steps=steps).thresholds
+    return {"web": calibrate(("web",)), "kinect": calibrate(("kinect",)),
+            "pooled": calibrate(KINDS)}
+
+
+def fold_rows(task, data, fold_of, fold, scans, checked, settings) -> pd.DataFrame:
+    """Every rule's rating of the held-out tools of one fold from each kind of scan (one row
+    per tool, kind and rule; an unassessed tool is rated 1, as in the validate stage)."""
+    labels = data.labels.set_index("tool")["rating"]
+    train = sorted(t for t in labels.index if fold_of.get(t, -1) != fold)
+    test = sorted(t for t in labels.index if fold_of.get(t) == fold)
+    gp, _ = fit_fold_gp(data, gp_tools(data, test), settings["fit_size"], settings["seed"],
+                        settings["gp"])
+    chosen = {}
+    for kind in KINDS:
+        table = scans[kind][scans[kind].cloud.isin(labels.index)]
+        chosen[kind] = chosen_values(table, gp, task, settings["k"], score_range(task),
+                                     settings["seed"], settings["workers"], checked[kind])
+    thresholds = rule_thresholds(chosen, train, labels, settings["steps"])
+    rows = []
+    for kind in KINDS:
+        for rule, cuts in thresholds.items():
+            for tool in test:
+                rating = int(ratings_from_thresholds([chosen[kind].value[tool]], cuts)[0]) \
+                    if tool in chosen[kind].index else 1
+                rows.append({"task": task, "fold": fold, "tool": tool, "kind": kind,
+                             "rule": rule, "truth": int(labels[tool]), "rating": rating})
+    return pd.DataFrame(rows)
+
+
+def summary(rows: pd.DataFrame) -> pd.DataFrame:
+    """Metric 1 per (kind, rule) and task, mean over folds, and pooled over tasks per fold."""
+    per_fold = rows.groupby(["kind", "rule", "task", "fold"]).apply(
+        lambda g: metric1(g.rating, g.truth)).rename("m1").reset_index()
+    pooled = rows.groupby(["kind", "rule", "fold"]).apply(
+        lambda g: metric1(g.rating, g.truth)).rename("m1").reset_index().assign(task="pooled")
+    table = pd.concat([per_fold, pooled]).groupby(["kind", "rule", "task"]).m1.mean()
+    return table.unstack("task").round(4)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--checks-dir", type=Path, required=True,
+                        help="folder that keeps both kinds' checks (reused by a second run)")
+    parser.add_argument("--out", type=Path, required=True, help="every held-out rating")
+    parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
+    args = parser.parse_args()
+    p = load_params("validate", ROOT / "params.yaml")
+    learning = load_params("learning", ROOT / "params.yaml")
+    labels = load_labels(ROOT / p.raw_dir)
+    labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
+    scans = {"web": load_scans(ROOT / p.candidates_dir)[0],
+             "kinect": load_scans(ROOT / p.kinect_candidates_dir)[0]}
+    ptools = pd.read_parquet(ROOT / p.ptools)
+    augmented = pd.read_parquet(ROOT / p.augmented)
+    fold_of = grouped_folds(labels.tool.unique(), p.folds, p.seed)
+    args.checks_dir.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for task in args.tasks or p.tasks:
+        sim = pd.read_parquet(ROOT / p.sim_dir / f"{task}.parquet")
+        own = ptools.loc[ptools.index.intersection(sim.index)].assign(value=sim["value"])
+        data = FoldData(own, training_runs(augmented, learning_runs(
+            ROOT / p.learning_dir / task, augmented), ptools),
+            labels[labels.task == task][["tool", "rating"]])
+        settings = {"steps": learning.threshold_steps, "fit_size": learning.fit_size,
+                    "seed": p.seed, "workers": p.workers,
+                    "k": checked_candidates(learning.check_candidates, task),
+                    "gp": gp_settings(learning.gp, learning.length_scale_floor, task)}
+        files = {kind: args.checks_dir / f"{task}_{kind}.parquet" for kind in KINDS}
+        checked = {kind: load_checks(files[kind], scans[kind], p.seed) for kind in KINDS}
+        checked["web"] |= load_checks(ROOT / p.learning_dir / task / "checks.parquet",
+                                      scans["web"], p.seed)
+        for fold in range(p.folds):
+            rows.append(fold_rows(task, data, fold_of, fold, scans, checked, settings))
+            for kind in KINDS:
+                save_checks(checked[kind], scans[kind], p.seed, files[kind])
+            print(task, fold, {kind: len(c) for kind, c in checked.items()}, flush=True)
+    rows = pd.concat(rows, ignore_index=True)
+    rows.to_parquet(args.out)
+    print(summary(rows).to_string())
+
+
+if __name__ == "__main__":
+    main()
