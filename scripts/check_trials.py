@@ -32,8 +32,8 @@ import pandas as pd
 
 from ptool.data.labels import load_labels
 from ptool.evaluation.scans import load_scans
-from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, fold_baselines,
-                                         gp_tools, grouped_folds, learning_runs, training_runs)
+from ptool.evaluation.validation import (best_values, fit_fold_gp, fold_baselines, gp_tools,
+                                         grouped_folds, task_data)
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
 from ptool.learning.stage import gp_settings, score_range
@@ -166,11 +166,7 @@ def main():
     rows = []
     for task in args.tasks or p.tasks:
         runs = candidate_runs(cands, task, args.sim_dir, p.workers)
-        sim = pd.read_parquet(ROOT / p.sim_dir / f"{task}.parquet")
-        own = ptools.loc[ptools.index.intersection(sim.index)].assign(value=sim["value"])
-        data = FoldData(own, training_runs(augmented, learning_runs(
-            ROOT / p.learning_dir / task, augmented), ptools),
-            labels[labels.task == task][["tool", "rating"]])
+        data = task_data(task, ptools, augmented, labels, ROOT / p.sim_dir, ROOT / p.learning_dir)
         settings = {"steps": learning.threshold_steps, "fit_size": learning.fit_size,
                     "seed": p.seed, "gp": gp_settings(learning.gp, learning.length_scale_floor,
                                                       task)}

@@ -23,8 +23,7 @@ import pandas as pd
 from ptool.assessment.choice import chosen_values
 from ptool.data.labels import load_labels
 from ptool.evaluation.scans import load_scans
-from ptool.evaluation.validation import (FoldData, fit_fold_gp, gp_tools, grouped_folds,
-                                         learning_runs, training_runs)
+from ptool.evaluation.validation import fit_fold_gp, gp_tools, grouped_folds, task_data
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
 from ptool.learning.stage import (checked_candidates, gp_settings, load_checks, save_checks,
                                   score_range)
@@ -101,11 +100,7 @@ def main():
     args.checks_dir.mkdir(parents=True, exist_ok=True)
     rows = []
     for task in args.tasks or p.tasks:
-        sim = pd.read_parquet(ROOT / p.sim_dir / f"{task}.parquet")
-        own = ptools.loc[ptools.index.intersection(sim.index)].assign(value=sim["value"])
-        data = FoldData(own, training_runs(augmented, learning_runs(
-            ROOT / p.learning_dir / task, augmented), ptools),
-            labels[labels.task == task][["tool", "rating"]])
+        data = task_data(task, ptools, augmented, labels, ROOT / p.sim_dir, ROOT / p.learning_dir)
         settings = {"steps": learning.threshold_steps, "fit_size": learning.fit_size,
                     "seed": p.seed, "workers": p.workers,
                     "k": checked_candidates(learning.check_candidates, task),

@@ -35,8 +35,8 @@ import pandas as pd
 
 from ptool.evaluation.scans import load_scans
 from ptool.data.labels import load_labels
-from ptool.evaluation.validation import (FoldData, best_values, fit_fold_gp, fold_baselines,
-                                         gp_tools, grouped_folds, learning_runs, training_runs)
+from ptool.evaluation.validation import (best_values, fit_fold_gp, fold_baselines, gp_tools,
+                                         grouped_folds, task_data)
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
 from ptool.learning.stage import gp_settings, score_range
@@ -128,11 +128,7 @@ def main():
     fold_of = grouped_folds(labels.tool.unique(), p.folds, fold_seed)
     rows = []
     for task in p.tasks:
-        sim = pd.read_parquet(ROOT / p.sim_dir / f"{task}.parquet")
-        own = ptools.loc[ptools.index.intersection(sim.index)].assign(value=sim["value"])
-        runs = training_runs(augmented, learning_runs(ROOT / p.learning_dir / task, augmented),
-                             ptools)
-        data = FoldData(own, runs, labels[labels.task == task][["tool", "rating"]])
+        data = task_data(task, ptools, augmented, labels, ROOT / p.sim_dir, ROOT / p.learning_dir)
         for floor in args.floors or ["committed"]:
             floors = learning.length_scale_floor if floor == "committed" else {task: floor}
             gp_params = gp_settings(learning.gp, floors, task)

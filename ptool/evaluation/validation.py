@@ -110,6 +110,17 @@ class FoldData:
     labels: pd.DataFrame
 
 
+def task_data(task: str, ptools: pd.DataFrame, augmented: pd.DataFrame, labels: pd.DataFrame,
+              sim_dir, learning_dir) -> FoldData:
+    """One task's `FoldData`: ``ptools`` with the simulate stage's values
+    (``sim_dir``/<task>.parquet), the augmented p-tools the learning stage simulated
+    (``learning_dir``/<task>, `learning_runs`) and ``labels``' ratings for the task."""
+    sim = pd.read_parquet(Path(sim_dir) / f"{task}.parquet")
+    own = ptools.loc[ptools.index.intersection(sim.index)].assign(value=sim["value"])
+    runs = training_runs(augmented, learning_runs(Path(learning_dir) / task, augmented), ptools)
+    return FoldData(own, runs, labels[labels.task == task][["tool", "rating"]])
+
+
 def best_values(ptools: pd.DataFrame) -> dict[str, np.ndarray]:
     """Each cloud's p-tool training values (failed = the task's lowest value)."""
     values = training_values(ptools)
