@@ -6,14 +6,17 @@ pin rolls about half as far). Here each fold's chain thresholds are calibrated t
 the training tools alone: on their clean clouds (``web``, as the validate stage does), on their
 simulated Kinect scans (``kinect``), and on both, each (tool, kind) one observation with the
 tool's label (``pooled``). Every held-out tool is then rated from its clean cloud and from its
-scan by each. Folds, task functions, checks and seeds are the validate stage's, so the ``web``
-rows reproduce its ``ours`` column. Prints Metric 1 per task, mean over folds, and writes every
-held-out rating.
+scan by each. Folds, task functions, checks and seeds are the validate stage's, so the rows
+of rule ``web`` reproduce its ``ours`` column (``summary.csv`` from clean clouds,
+``summary_kinect.csv`` from scans). Prints Metric 1 per task, mean over folds, writes every
+held-out rating (``--out``) and optionally that table (``--summary``).
 
 The checks of both kinds are kept in ``--checks-dir`` (one file per task and kind,
-`ptool.learning.stage.save_checks`), so a second run re-simulates nothing.
+`ptool.learning.stage.save_checks`), so a second run re-simulates nothing. They are keyed by
+candidate, p-tool and seed only: empty the folder after a change to the task worlds.
 
-    python -m scripts.scan_calibration_trials --checks-dir /tmp/scan_checks --out trials.parquet
+    python -m scripts.scan_calibration_trials --checks-dir /tmp/scan_checks --out trials.parquet \
+        --summary reports/validation/trials_scan_calibration.csv
 """
 import argparse
 from pathlib import Path
@@ -86,6 +89,7 @@ def main():
     parser.add_argument("--checks-dir", type=Path, required=True,
                         help="folder that keeps both kinds' checks (reused by a second run)")
     parser.add_argument("--out", type=Path, required=True, help="every held-out rating")
+    parser.add_argument("--summary", type=Path, help="also write the printed table (csv)")
     parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
     args = parser.parse_args()
     p = load_params("validate", ROOT / "params.yaml")
@@ -116,7 +120,10 @@ def main():
             print(task, fold, {kind: len(c) for kind, c in checked.items()}, flush=True)
     rows = pd.concat(rows, ignore_index=True)
     rows.to_parquet(args.out)
-    print(summary(rows).to_string())
+    table = summary(rows)
+    if args.summary:
+        table.to_csv(args.summary)
+    print(table.to_string())
 
 
 if __name__ == "__main__":
