@@ -19,7 +19,6 @@ import numpy as np
 import pandas as pd
 from scipy.stats import spearmanr
 
-from ptool.assessment.choice import Check
 from ptool.errors import PtoolError
 from ptool.io import atomic_write
 from ptool.learning.balance import balanced_selection
@@ -43,22 +42,23 @@ def ptool_keys(table: pd.DataFrame) -> pd.Series:
 
 
 def save_checks(checked: dict, scans: pd.DataFrame, seed: int, path) -> None:
-    """Write one task's candidate checks (``checked``: row of ``scans`` -> `Check`, as
-    `chosen_values` fills it, run with ``seed``) to the parquet file ``path``, each with its
-    p-tool's key, so that the validate stage reuses the runs (`load_checks`)."""
+    """Write one task's candidate checks (``checked``: row of ``scans`` -> (value, reason),
+    the `ptool.assessment.choice.Check` that `chosen_values` fills it with, run with ``seed``)
+    to the parquet file ``path``, each with its p-tool's key, so that the validate stage
+    reuses the runs (`load_checks`)."""
     rows = sorted(checked)
     keys = ptool_keys(scans.loc[rows]).to_numpy() if rows else []
     frame = pd.DataFrame({"row": np.array(rows, dtype=np.int64), "key": keys, "seed": seed,
-                          "value": [checked[r].value for r in rows],
-                          "reason": [checked[r].reason for r in rows]})
+                          "value": [checked[r][0] for r in rows],
+                          "reason": [checked[r][1] for r in rows]})
     with atomic_write(path) as tmp:
         frame.to_parquet(tmp)
 
 
 def load_checks(path, scans: pd.DataFrame, seed: int) -> dict:
     """The checks `save_checks` wrote that are runs of rows of ``scans`` with ``seed``, as
-    row -> `Check` (a row holding another p-tool, or another seed's run, is left out); {}
-    without the file."""
+    row -> (value, reason), the fields of a `ptool.assessment.choice.Check` (a row holding
+    another p-tool, or another seed's run, is left out); {} without the file."""
     path = Path(path)
     if not path.is_file():
         return {}
@@ -67,8 +67,7 @@ def load_checks(path, scans: pd.DataFrame, seed: int) -> dict:
     if frame.empty:
         return {}
     frame = frame[frame.key.to_numpy() == ptool_keys(scans.loc[frame.row]).to_numpy()]
-    return {int(r): Check(float(v), str(why))
-            for r, v, why in zip(frame.row, frame.value, frame.reason)}
+    return {int(r): (float(v), str(why)) for r, v, why in zip(frame.row, frame.value, frame.reason)}
 
 
 def training_values(sim: pd.DataFrame) -> np.ndarray:
