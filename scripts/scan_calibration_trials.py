@@ -34,7 +34,6 @@ from ptool.pipeline.params import load_params
 
 ROOT = Path(__file__).resolve().parents[1]
 KINDS = ("web", "kinect")
-RULES = ("web", "kinect", "pooled")
 
 
 def rule_thresholds(chosen: dict, train: list[str], labels: pd.Series, steps: int) -> dict:
