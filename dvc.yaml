@@ -180,6 +180,7 @@ stages:
       - ptool/__init__.py
       - ptool/assessment/__init__.py
       - ptool/assessment/candidates.py
+      - ptool/assessment/completion.py
       - ptool/assessment/scw.py
       - ptool/data/__init__.py
       - ptool/data/labels.py
@@ -271,6 +272,7 @@ stages:
       - ptool/__init__.py
       - ptool/assessment/__init__.py
       - ptool/assessment/candidates.py
+      - ptool/assessment/completion.py
       - ptool/assessment/scw.py
       - ptool/data/__init__.py
       - ptool/data/kinect.py

@@ -30,10 +30,11 @@ import pandas as pd
 from scipy.spatial import cKDTree
 
 from ptool.errors import PtoolError
+from ptool.assessment.completion import complete_segments, unit_view
 from ptool.geometry.extraction import (REORIENT_TOLERANCE, extract_ptools, fit_key,
                                        fit_segment, segment_samples)
 from ptool.geometry.ptool import MASS_BOUNDS_KG
-from ptool.geometry.segmentation import segment_cloud
+from ptool.geometry.segmentation import estimate_normals, segment_cloud
 from ptool.io import Cloud, validated
 
 MAX_POINTS = 20_000          # points kept for segmentation and fitting
@@ -101,9 +102,12 @@ def seed_cuts(points: np.ndarray, n: int = SEED_CUTS) -> list[np.ndarray]:
 
 
 def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
-               name: str = "cloud", workers: int = 1) -> Candidates:
+               name: str = "cloud", workers: int = 1, view=None) -> Candidates:
     """All candidate p-tools of a cloud (see the module docstring), fitted in ``workers``
-    processes (1: this process; the result does not depend on it)."""
+    processes (1: this process; the result does not depend on it). ``view``: for a
+    one-sided scan, the (3,) direction from the tool towards the camera; each segment that
+    bulges towards it is completed by its mirror image before it is fitted
+    (`ptool.assessment.completion`; normals are estimated when the cloud has none)."""
     points, notes = clean_points(cloud_or_points, name)
     normals = None
     if isinstance(cloud_or_points, Cloud):
@@ -116,6 +120,7 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
     if len(keep) < len(points):
         notes.append(f"downsampled {len(points)} points to {len(keep)} for fitting")
     sub = points[keep]
+    complete = _completion(sub, None if normals is None else normals[keep], view)
     labelings = []
     if segments is not None:
         segments = np.asarray(segments)
@@ -136,7 +141,7 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
         segmented = len(labelings)
         labelings += cuts
         extractions = _extractions(sub, labelings, segmented, few, mass_kg, seed, name, executor,
-                                   early)
+                                   early, complete)
     tables = [e.table.assign(labeling=k) for k, e in enumerate(extractions) if len(e.table)]
     if not tables:
         raise PtoolError(f"{name}: no segment of the cloud could be fitted; is it a tool scan?")
@@ -147,6 +152,17 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
         full[0] = segments                       # the user's own segments, point for point
     return Candidates(table, tuple(p for e in extractions for p in e.ptools), full, points,
                       tuple(notes))
+
+
+def _completion(points: np.ndarray, normals, view):
+    """The function (points (m, 3), labels (m,), rows (m,) of ``points``) -> (points,
+    labels) that `_extractions` fits: `complete_segments` when ``view`` is given, else the
+    points and labels as they are."""
+    if view is None:
+        return lambda sub, labels, rows: (sub, labels)
+    view = unit_view(view)
+    normals = estimate_normals(points) if normals is None else normals
+    return lambda sub, labels, rows: complete_segments(sub, normals[rows], labels, view)
 
 
 def _fits(point_sets: list, seed: int, executor) -> dict:
@@ -170,19 +186,22 @@ def _first_parts(points: np.ndarray, cuts: list, seed: int, executor) -> dict:
 
 
 def _extractions(sub: np.ndarray, labelings: list, segmented: int, few: np.ndarray,
-                 mass_kg: float, seed: int, name: str, executor, early: dict) -> list:
-    """`extract_ptools` of each labeling of ``sub`` (m, 3): the first ``segmented`` on every
-    point, a segment they share fitted once; the seed cuts on ``sub[few]``, keeping only the
-    p-tools whose parts fit as well as the segmentations' worst part, their first parts
-    taken from ``early`` (see `_first_parts`)."""
-    samples = [segment_samples(sub, labels, seed) for labels in labelings[:segmented]]
+                 mass_kg: float, seed: int, name: str, executor, early: dict,
+                 complete) -> list:
+    """`extract_ptools` of each labeling of ``sub`` (m, 3), as ``complete`` gives it (see
+    `_completion`): the first ``segmented`` on every point, a segment they share fitted once;
+    the seed cuts on ``sub[few]``, keeping only the p-tools whose parts fit as well as the
+    segmentations' worst part, their first parts taken from ``early`` (see `_first_parts`)."""
+    every = np.arange(len(sub))
+    whole = [complete(sub, labels, every) for labels in labelings[:segmented]]
+    samples = [segment_samples(points, labels, seed) for points, labels in whole]
     cache = _fits([p for s in samples for p in s.values()], seed, executor)
-    found = [extract_ptools(sub, labels, mass_kg, seed=seed, name=name, cache=cache)
-             for labels in labelings[:segmented]]
+    found = [extract_ptools(points, labels, mass_kg, seed=seed, name=name, cache=cache)
+             for points, labels in whole]
     worst = max((e.table[["grasp_error", "action_error"]].to_numpy().max()
                  for e in found if len(e.table)), default=np.inf)
     cut = partial(extract_ptools, mass_kg=mass_kg, seed=seed, name=name, max_error=worst,
                   cache={key: future.result() for key, future in early.items()})
-    cuts = labelings[segmented:]
+    cuts = [complete(sub[few], labels[few], few) for labels in labelings[segmented:]]
     mapper = map if executor is None else executor.map
-    return found + list(mapper(cut, [sub[few]] * len(cuts), [labels[few] for labels in cuts]))
+    return found + list(mapper(cut, *zip(*cuts))) if cuts else found

@@ -27,23 +27,24 @@ from ptool.progress import progress
 def _scan_inputs(item: tuple) -> tuple:
     """(tool, its candidate table or None, its ScW descriptors or None, the error) of one
     cloud assessed as a test scan (runs in a worker process)."""
-    tool, path, mass_kg, seed = item
+    tool, path, mass_kg, seed, view = item
     try:
         cloud = load_cloud(path)
         scan = Cloud(cloud.points, cloud.normals)          # its given segments are ignored
-        found = candidates(scan, mass_kg, None, seed, name=tool)
+        found = candidates(scan, mass_kg, None, seed, name=tool, view=view)
         return tool, found.table, scw_descriptors(scan, found.labelings[0], seed, tool), ""
     except PtoolError as exc:
         return tool, None, None, str(exc)
 
 
-def assess_clouds(clouds: dict[str, tuple], seed: int, workers: int = 2) -> tuple:
+def assess_clouds(clouds: dict[str, tuple], seed: int, workers: int = 2, view=None) -> tuple:
     """Every cloud's candidates and ScW descriptors, as a test scan gets them.
 
-    ``clouds`` maps tool -> (path, mass kg). Returns (candidate table of every tool, dict tool
-    -> descriptors, errors as "tool: reason" strings).
+    ``clouds`` maps tool -> (path, mass kg); ``view``: for one-sided scans, the (3,)
+    direction towards their camera (`candidates.candidates`). Returns (candidate table of
+    every tool, dict tool -> descriptors, errors as "tool: reason" strings).
     """
-    items = [(tool, str(path), mass, seed) for tool, (path, mass) in sorted(clouds.items())]
+    items = [(tool, str(path), mass, seed, view) for tool, (path, mass) in sorted(clouds.items())]
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
             results = list(progress(pool.map(_scan_inputs, items), len(items), "scans"))
