@@ -352,6 +352,7 @@ stages:
       - validate
       - learning
     outs:
+      - data/validation/checks
       - reports/validation/ratings.csv:
           cache: false
       - reports/validation/folds.csv:

@@ -138,6 +138,9 @@ validate:
   learning_dir: data/learning
   candidates_dir: data/candidates
   kinect_candidates_dir: data/kinect_candidates   # the same tools' simulated Kinect scans
+  # Every check the folds ran, one file per task and kind of cloud (web, kinect), so that a
+  # trial on the same folds re-simulates none of them (ptool.learning.stage.load_checks).
+  checks_dir: data/validation/checks
   tasks: [hammering_nail, lifting_pancake, rolling_dough, cutting_lasagna, scooping_grains]
   folds: 3
   scw_ideal_tools: 15

@@ -129,8 +129,9 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
         labelings.append(segments[keep])
     cuts = seed_cuts(sub)
     few = np.sort(rng.permutation(len(sub))[:SEED_POINTS])
+    seeded = [complete(sub[few], labels[few], few) for labels in cuts]
     with ProcessPoolExecutor(workers) if workers > 1 else nullcontext() as executor:
-        early = _first_parts(sub[few], [labels[few] for labels in cuts], seed, executor)
+        early = _first_parts(seeded, seed, executor)
         if segments is None:
             found = segment_cloud(sub, None if normals is None else normals[keep], seed=seed,
                                   executor=executor)[:MAX_SEGMENTATIONS]
@@ -140,8 +141,8 @@ def candidates(cloud_or_points, mass_kg: float, segments=None, seed: int = 0,
                              "best-fitting one")
         segmented = len(labelings)
         labelings += cuts
-        extractions = _extractions(sub, labelings, segmented, few, mass_kg, seed, name, executor,
-                                   early, complete)
+        extractions = _extractions(sub, labelings[:segmented], seeded, mass_kg, seed, name,
+                                   executor, early, complete)
     tables = [e.table.assign(labeling=k) for k, e in enumerate(extractions) if len(e.table)]
     if not tables:
         raise PtoolError(f"{name}: no segment of the cloud could be fitted; is it a tool scan?")
@@ -174,26 +175,26 @@ def _fits(point_sets: list, seed: int, executor) -> dict:
     return dict(zip(keys, mapper(fit_segment, [unique[k] for k in keys], [seed] * len(keys))))
 
 
-def _first_parts(points: np.ndarray, cuts: list, seed: int, executor) -> dict:
-    """Futures of `fit_segment` by `fit_key` for the part of each seed cut (n,) of ``points``
-    (n, 3) that `extract_ptools` fits first (every cut fits it), submitted at once so that the
-    pool fits them while this process segments the cloud; none without a pool."""
+def _first_parts(seeded: list, seed: int, executor) -> dict:
+    """Futures of `fit_segment` by `fit_key` for the part of each seed cut's (points (n, 3),
+    labels (n,)) that `extract_ptools` fits first (every cut fits it), submitted at once so
+    that the pool fits them while this process segments the cloud; none without a pool."""
     if executor is None:
         return {}
-    firsts = [next(iter(segment_samples(points, labels, seed).values())) for labels in cuts]
+    firsts = [next(iter(segment_samples(points, labels, seed).values()))
+              for points, labels in seeded]
     return {fit_key(p, seed, REORIENT_TOLERANCE): executor.submit(fit_segment, p, seed)
             for p in firsts}
 
 
-def _extractions(sub: np.ndarray, labelings: list, segmented: int, few: np.ndarray,
-                 mass_kg: float, seed: int, name: str, executor, early: dict,
-                 complete) -> list:
-    """`extract_ptools` of each labeling of ``sub`` (m, 3), as ``complete`` gives it (see
-    `_completion`): the first ``segmented`` on every point, a segment they share fitted once;
-    the seed cuts on ``sub[few]``, keeping only the p-tools whose parts fit as well as the
+def _extractions(sub: np.ndarray, segmentations: list, seeded: list, mass_kg: float, seed: int,
+                 name: str, executor, early: dict, complete) -> list:
+    """`extract_ptools` of each segmentation (m,) of ``sub`` (m, 3), as ``complete`` gives it
+    (see `_completion`), a segment they share fitted once; then of each seed cut's (points,
+    labels) in ``seeded``, keeping only the p-tools whose parts fit as well as the
     segmentations' worst part, their first parts taken from ``early`` (see `_first_parts`)."""
     every = np.arange(len(sub))
-    whole = [complete(sub, labels, every) for labels in labelings[:segmented]]
+    whole = [complete(sub, labels, every) for labels in segmentations]
     samples = [segment_samples(points, labels, seed) for points, labels in whole]
     cache = _fits([p for s in samples for p in s.values()], seed, executor)
     found = [extract_ptools(points, labels, mass_kg, seed=seed, name=name, cache=cache)
@@ -202,6 +203,5 @@ def _extractions(sub: np.ndarray, labelings: list, segmented: int, few: np.ndarr
                  for e in found if len(e.table)), default=np.inf)
     cut = partial(extract_ptools, mass_kg=mass_kg, seed=seed, name=name, max_error=worst,
                   cache={key: future.result() for key, future in early.items()})
-    cuts = [complete(sub[few], labels[few], few) for labels in labelings[segmented:]]
     mapper = map if executor is None else executor.map
-    return found + list(mapper(cut, *zip(*cuts))) if cuts else found
+    return found + list(mapper(cut, *zip(*seeded)))
