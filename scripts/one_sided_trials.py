@@ -12,26 +12,24 @@ on the clean clouds), checks and seeds are the validate stage's, so the rows of 
 ScW is left out. Prints Metric 1 per task and pooled, mean over folds; writes every held-out
 rating (``--out``) and optionally that table (``--summary``).
 
-The completed candidates and every kind's checks are kept in ``--work-dir``, so a second run
-re-fits and re-simulates nothing. Checks are keyed by candidate, p-tool and seed only: empty
-the folder after a change to the task worlds or to the scans.
+The completed candidates and their checks are kept in ``--work-dir``, so a second run re-fits
+and re-simulates nothing; the shipped scans' and clean clouds' checks are the validate stage's
+own (``validate.checks_dir``). Checks are keyed by candidate, p-tool and seed only: empty the
+folder after a change to the task worlds or to the scans.
 
     python -m scripts.one_sided_trials --work-dir /tmp/one_sided --out rows.parquet \
         --tasks rolling_dough scooping_grains
 """
-import argparse
 from pathlib import Path
 
 import pandas as pd
 
-from ptool.data.labels import load_labels
 from ptool.evaluation.scans import assess_clouds, load_scans, save_scans
-from ptool.evaluation.validation import ScanSet, grouped_folds, rate_fold, task_data
+from ptool.evaluation.validation import ScanSet, rate_fold, task_data
 from ptool.learning.calibration import metric1
 from ptool.learning.stage import checked_candidates, gp_settings, load_checks, save_checks
-from ptool.pipeline.params import load_params
+from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
 
-ROOT = Path(__file__).resolve().parents[1]
 VIEW = (0.0, 0.0, 1.0)       # the simulated scanner's arc is above the table (`ptool.data.kinect`)
 
 
@@ -59,41 +57,33 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = trial_parser(__doc__)
     parser.add_argument("--work-dir", type=Path, required=True,
-                        help="folder that keeps the completed candidates and the checks")
-    parser.add_argument("--out", type=Path, required=True, help="every held-out rating")
-    parser.add_argument("--summary", type=Path, help="also write the printed table (csv)")
-    parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
+                        help="folder that keeps the completed candidates and their checks")
     args = parser.parse_args()
-    p = load_params("validate", ROOT / "params.yaml")
-    learning = load_params("learning", ROOT / "params.yaml")
-    labels = load_labels(ROOT / p.raw_dir)
-    labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
-    masses = labels.groupby("tool").mass_kg.first()
+    inputs = fold_inputs()
+    p, learning = inputs.p, inputs.learning
+    masses = inputs.labels.groupby("tool").mass_kg.first()
     tables = {"web": load_scans(ROOT / p.candidates_dir)[0],
               "kinect": load_scans(ROOT / p.kinect_candidates_dir)[0],
               "completed": completed_scans(args.work_dir, ROOT / p.kinect_candidates_dir / "clouds",
                                            masses, p.seed, p.workers)}
-    ptools = pd.read_parquet(ROOT / p.ptools)
-    augmented = pd.read_parquet(ROOT / p.augmented)
-    fold_of = grouped_folds(labels.tool.unique(), p.folds, p.seed)
     settings = {"threshold_steps": learning.threshold_steps, "fit_size": learning.fit_size,
                 "seed": p.seed, "scw_ideal_tools": p.scw_ideal_tools, "scw_nu": p.scw_nu,
                 "workers": p.workers}
     (args.work_dir / "checks").mkdir(parents=True, exist_ok=True)
     rows = []
     for task in args.tasks or p.tasks:
-        data = task_data(task, ptools, augmented, labels, ROOT / p.sim_dir, ROOT / p.learning_dir)
+        data = task_data(task, inputs.ptools, inputs.augmented, inputs.labels, ROOT / p.sim_dir,
+                         ROOT / p.learning_dir)
         settings["gp"] = gp_settings(learning.gp, learning.length_scale_floor, task)
         settings["check_candidates"] = checked_candidates(learning.check_candidates, task)
         files = {kind: args.work_dir / "checks" / f"{task}_{kind}.parquet" for kind in tables}
-        sets = {kind: ScanSet(table, {}, load_checks(files[kind], table, p.seed))
+        sets = {kind: ScanSet(table, {}, load_checks(files[kind], table, p.seed)
+                              | inputs.stage_checks(task, kind, table))
                 for kind, table in tables.items()}
-        sets["web"].checked.update(load_checks(ROOT / p.learning_dir / task / "checks.parquet",
-                                               tables["web"], p.seed))
         for fold in range(p.folds):
-            rated = rate_fold(task, data, fold_of, fold, sets, {}, settings, "web")
+            rated = rate_fold(task, data, inputs.fold_of, fold, sets, {}, settings, "web")
             rows += [frame.assign(kind=kind) for kind, frame in rated.items()]
             for kind, scan in sets.items():
                 save_checks(scan.checked, scan.table, p.seed, files[kind])

@@ -11,28 +11,26 @@ of rule ``web`` reproduce its ``ours`` column (``summary.csv`` from clean clouds
 ``summary_kinect.csv`` from scans). Prints Metric 1 per task, mean over folds, writes every
 held-out rating (``--out``) and optionally that table (``--summary``).
 
-The checks of both kinds are kept in ``--checks-dir`` (one file per task and kind,
-`ptool.learning.stage.save_checks`), so a second run re-simulates nothing. They are keyed by
-candidate, p-tool and seed only: empty the folder after a change to the task worlds.
+The checks of both kinds start from the validate stage's own (``validate.checks_dir``) and are
+kept in ``--checks-dir`` (one file per task and kind, `ptool.learning.stage.save_checks`), so a
+second run re-simulates nothing. They are keyed by candidate, p-tool and seed only: empty the
+folder after a change to the task worlds.
 
     python -m scripts.scan_calibration_trials --checks-dir /tmp/scan_checks --out trials.parquet \
         --summary reports/validation/trials_scan_calibration.csv
 """
-import argparse
 from pathlib import Path
 
 import pandas as pd
 
 from ptool.assessment.choice import chosen_values
-from ptool.data.labels import load_labels
 from ptool.evaluation.scans import load_scans
-from ptool.evaluation.validation import fit_fold_gp, gp_tools, grouped_folds, task_data
+from ptool.evaluation.validation import fit_fold_gp, gp_tools, task_data
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
 from ptool.learning.stage import (checked_candidates, gp_settings, load_checks, save_checks,
                                   score_range)
-from ptool.pipeline.params import load_params
+from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
 
-ROOT = Path(__file__).resolve().parents[1]
 KINDS = ("web", "kinect")
 
 
@@ -84,36 +82,28 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = trial_parser(__doc__)
     parser.add_argument("--checks-dir", type=Path, required=True,
                         help="folder that keeps both kinds' checks (reused by a second run)")
-    parser.add_argument("--out", type=Path, required=True, help="every held-out rating")
-    parser.add_argument("--summary", type=Path, help="also write the printed table (csv)")
-    parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
     args = parser.parse_args()
-    p = load_params("validate", ROOT / "params.yaml")
-    learning = load_params("learning", ROOT / "params.yaml")
-    labels = load_labels(ROOT / p.raw_dir)
-    labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
+    inputs = fold_inputs()
+    p, learning = inputs.p, inputs.learning
     scans = {"web": load_scans(ROOT / p.candidates_dir)[0],
              "kinect": load_scans(ROOT / p.kinect_candidates_dir)[0]}
-    ptools = pd.read_parquet(ROOT / p.ptools)
-    augmented = pd.read_parquet(ROOT / p.augmented)
-    fold_of = grouped_folds(labels.tool.unique(), p.folds, p.seed)
     args.checks_dir.mkdir(parents=True, exist_ok=True)
     rows = []
     for task in args.tasks or p.tasks:
-        data = task_data(task, ptools, augmented, labels, ROOT / p.sim_dir, ROOT / p.learning_dir)
+        data = task_data(task, inputs.ptools, inputs.augmented, inputs.labels, ROOT / p.sim_dir,
+                         ROOT / p.learning_dir)
         settings = {"steps": learning.threshold_steps, "fit_size": learning.fit_size,
                     "seed": p.seed, "workers": p.workers,
                     "k": checked_candidates(learning.check_candidates, task),
                     "gp": gp_settings(learning.gp, learning.length_scale_floor, task)}
         files = {kind: args.checks_dir / f"{task}_{kind}.parquet" for kind in KINDS}
-        checked = {kind: load_checks(files[kind], scans[kind], p.seed) for kind in KINDS}
-        checked["web"] |= load_checks(ROOT / p.learning_dir / task / "checks.parquet",
-                                      scans["web"], p.seed)
+        checked = {kind: load_checks(files[kind], scans[kind], p.seed)
+                   | inputs.stage_checks(task, kind, scans[kind]) for kind in KINDS}
         for fold in range(p.folds):
-            rows.append(fold_rows(task, data, fold_of, fold, scans, checked, settings))
+            rows.append(fold_rows(task, data, inputs.fold_of, fold, scans, checked, settings))
             for kind in KINDS:
                 save_checks(checked[kind], scans[kind], p.seed, files[kind])
             print(task, fold, {kind: len(c) for kind, c in checked.items()}, flush=True)

@@ -1,0 +1,57 @@
+"""What a trial on the validate stage's folds starts from (ToolWeb only, never a test set): the
+stage's parameters, labelled tools, p-tools, folds and the checks its folds ran."""
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from ptool.data.labels import load_labels
+from ptool.evaluation.validation import grouped_folds
+from ptool.learning.stage import load_checks
+from ptool.pipeline.params import load_params
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def trial_parser(doc: str) -> argparse.ArgumentParser:
+    """A parser described by the first line of ``doc``, with the options every trial takes:
+    ``--out`` (every held-out rating), ``--summary`` (the printed table) and ``--tasks``."""
+    parser = argparse.ArgumentParser(description=doc.split("\n")[0])
+    parser.add_argument("--out", type=Path, required=True, help="every held-out rating")
+    parser.add_argument("--summary", type=Path, help="also write the printed table (csv)")
+    parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
+    return parser
+
+
+@dataclass(frozen=True)
+class FoldInputs:
+    """The validate stage's inputs: ``p`` (its params), ``learning`` (the learning stage's),
+    ``labels`` (labelled ToolWeb tools with clouds), ``ptools``, ``augmented`` and ``fold_of``
+    (tool -> fold)."""
+    p: object
+    learning: object
+    labels: pd.DataFrame
+    ptools: pd.DataFrame
+    augmented: pd.DataFrame
+    fold_of: dict
+
+    def stage_checks(self, task: str, kind: str, table: pd.DataFrame) -> dict:
+        """The checks the validate stage ran of ``table``'s rows for ``task`` from clouds of
+        ``kind`` (``web`` also holds the learning stage's), as `load_checks` gives them; {}
+        for a kind the stage does not rate."""
+        p = self.p
+        checks = load_checks(ROOT / p.checks_dir / f"{task}_{kind}.parquet", table, p.seed)
+        if kind == "web":
+            checks |= load_checks(ROOT / p.learning_dir / task / "checks.parquet", table, p.seed)
+        return checks
+
+
+def fold_inputs() -> FoldInputs:
+    """Read the validate stage's inputs as params.yaml names them."""
+    p = load_params("validate", ROOT / "params.yaml")
+    labels = load_labels(ROOT / p.raw_dir)
+    labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
+    return FoldInputs(p, load_params("learning", ROOT / "params.yaml"), labels,
+                      pd.read_parquet(ROOT / p.ptools), pd.read_parquet(ROOT / p.augmented),
+                      grouped_folds(labels.tool.unique(), p.folds, p.seed))
