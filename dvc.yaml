@@ -326,6 +326,7 @@ stages:
       - ptool/data/labels.py
       - ptool/errors.py
       - ptool/evaluation/__init__.py
+      - ptool/evaluation/margins.py
       - ptool/evaluation/rating.py
       - ptool/evaluation/scans.py
       - ptool/evaluation/tables.py
@@ -361,6 +362,8 @@ stages:
           cache: false
       - reports/validation/accuracy_by_rating.csv:
           cache: false
+      - reports/validation/margins.csv:
+          cache: false
       - reports/validation/ratings_kinect.csv:
           cache: false
       - reports/validation/folds_kinect.csv:
@@ -368,6 +371,8 @@ stages:
       - reports/validation/summary_kinect.csv:
           cache: false
       - reports/validation/accuracy_by_rating_kinect.csv:
+          cache: false
+      - reports/validation/margins_kinect.csv:
           cache: false
       - reports/validation/calibration_hammering_nail.csv:
           cache: false

@@ -171,6 +171,7 @@ validate:
   scw_ideal_tools: 15
   scw_nu: 0.2
   random_draws: 10000
+  margin_draws: 10000     # bootstrap draws of each margin's interval (ptool.evaluation.margins)
   workers: 2             # processes the chosen candidates' checks run in
   seed: 0
 

@@ -15,7 +15,8 @@ rating (``--out``) and optionally that table (``--summary``).
 The completed candidates and their checks are kept in ``--work-dir``, so a second run re-fits
 and re-simulates nothing; the shipped scans' and clean clouds' checks are the validate stage's
 own (``validate.checks_dir``). Checks are keyed by candidate, p-tool and seed only: empty the
-folder after a change to the task worlds or to the scans.
+folder, and re-run the validate stage (`dvc repro validate`), after a change to the task worlds or
+to the scans.
 
     python -m scripts.one_sided_trials --work-dir /tmp/one_sided --out rows.parquet \
         --tasks rolling_dough scooping_grains

@@ -14,7 +14,7 @@ held-out rating (``--out``) and optionally that table (``--summary``).
 The checks of both kinds start from the validate stage's own (``validate.checks_dir``) and are
 kept in ``--checks-dir`` (one file per task and kind, `ptool.learning.stage.save_checks`), so a
 second run re-simulates nothing. They are keyed by candidate, p-tool and seed only: empty the
-folder after a change to the task worlds.
+folder, and re-run the validate stage (`dvc repro validate`), after a change to the task worlds.
 
     python -m scripts.scan_calibration_trials --checks-dir /tmp/scan_checks --out trials.parquet \
         --summary reports/validation/trials_scan_calibration.csv
