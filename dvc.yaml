@@ -410,6 +410,7 @@ stages:
       - ptool/data/labels.py
       - ptool/errors.py
       - ptool/evaluation/__init__.py
+      - ptool/evaluation/margins.py
       - ptool/evaluation/rating.py
       - ptool/evaluation/scans.py
       - ptool/evaluation/tables.py

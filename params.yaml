@@ -185,6 +185,7 @@ evaluate:
   scw_ideal_tools: 15
   scw_nu: 0.2
   random_draws: 100000
+  margin_draws: 10000     # bootstrap draws of each margin's interval (ptool.evaluation.margins)
   interactive_views: 4
   workers: 2
   seed: 0

@@ -160,6 +160,7 @@ evaluate:
   scw_ideal_tools: 15
   scw_nu: 0.2
   random_draws: 2000
+  margin_draws: 10000     # bootstrap draws of each margin's interval (ptool.evaluation.margins)
   interactive_views: 1
   workers: 2
   seed: 0
