@@ -28,15 +28,10 @@ PyBullet translation and departures:
   displacement: 1 = nothing moved (a clean cut), 0 = every column moved by a sphere radius or
   more (crushed or dragged).  The authors' (1 - median displacement in metres) x (1 - share
   moved 5 cm) stays within a few hundredths of 1 for anything that does not sweep the dish.
-- Time step 1/240 s (the blade moves 1 mm per step), 10 solver iterations.  At 1/60 s (4 mm per
-  step) the contacts let tools sink 2-5 mm into the 5 mm columns, so a thick rod slipped through
-  them: chopstick_1's 4.8 mm rod, which must push its neighbours 2.15 mm aside, moved them
-  0.28 mm and scored 0.996, above every knife.  At 1/240 s a knife's blade sinks 0.4 mm and the
-  rod jams ("timeout").  Per-tool Spearman of trial 0 against the hand labels, all 1589 ToolWeb
-  p-tools (bench.bench_fidelity): 0.506 at 1/60 s, 0.545 at 1/120 s, 0.618 at 1/240 s, for
-  0.186 and 0.271 CPU s per run at the last two.  Failure: the tool never touched the lasagne
-  ("no contact"); no progress for 0.3 s ("stuck"); not across in 1.5 times the time at cutting
-  speed ("timeout": a blunt body ploughing the lasagne).
+- Time step 1/60 s (the blade moves 4 mm per step; 1/120 s cost 1.8x the old world's CPU time
+  and gave per-tool Spearman 0.54 instead of 0.51), 10 solver iterations.  Failure: the tool
+  never touched the lasagne ("no contact"); no progress for 0.3 s ("stuck"); not across in 1.5
+  times the time at cutting speed ("timeout": a blunt body ploughing the lasagne).
 """
 from __future__ import annotations
 
@@ -48,7 +43,7 @@ from .tool_body import ToolGeometry
 from .world import TABLE_TOP_Z, StallWatch, build_rig, check_finite, table
 
 TASK = "cutting_lasagna"
-DT_S = 1 / 240  # the blade moves 1 mm per step at 0.25 m/s
+DT_S = 1 / 60  # the blade moves 4 mm per step at 0.25 m/s
 SOLVER_ITERATIONS = 10
 N_GRID = 10
 SPHERE_R = 0.005
