@@ -38,13 +38,9 @@ class FoldInputs:
 
     def stage_checks(self, task: str, kind: str, table: pd.DataFrame) -> dict:
         """The checks the validate stage ran of ``table``'s rows for ``task`` from clouds of
-        ``kind`` (``web`` also holds the learning stage's), as `load_checks` gives them; {}
-        for a kind the stage does not rate."""
-        p = self.p
-        checks = load_checks(ROOT / p.checks_dir / f"{task}_{kind}.parquet", table, p.seed)
-        if kind == "web":
-            checks |= load_checks(ROOT / p.learning_dir / task / "checks.parquet", table, p.seed)
-        return checks
+        ``kind`` (``web`` holds the learning stage's too: the stage started from them), as
+        `load_checks` gives them; {} for a kind the stage does not rate."""
+        return load_checks(ROOT / self.p.checks_dir / f"{task}_{kind}.parquet", table, self.p.seed)
 
 
 def fold_inputs() -> FoldInputs:

@@ -26,9 +26,10 @@ def tool_scores(pred, truth, c: int = N_LEVELS) -> np.ndarray:
 
 def category_draws(fold: np.ndarray, group: np.ndarray, draws: int,
                    rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """Per fold of ``fold`` (n_tools,): (member (n_groups, n_tools) bool, one row per ``group``
-    (n_tools,) of the fold, picks (draws, n_groups) of those rows with replacement, and the
-    weight of each row, its tool count)."""
+    """A bootstrap of each fold's categories, one ``(member, pick, size)`` per fold of ``fold``
+    (n_tools,): ``member`` (n_cats, n_tools) bool, the tools of each of the fold's categories
+    (``group`` (n_tools,)); ``pick`` (draws, n_cats), the categories each draw takes, with
+    replacement; ``size`` (n_cats,), their tool counts."""
     out = []
     for f in np.unique(fold):
         names = np.unique(group[fold == f])
@@ -37,18 +38,20 @@ def category_draws(fold: np.ndarray, group: np.ndarray, draws: int,
     return out
 
 
-def fold_mean_draws(d: np.ndarray, folds: list) -> np.ndarray:
-    """(draws,) mean over folds of the tool-mean of ``d`` (n_tools,) under `category_draws`'
-    ``folds``, each fold's draws widened by sqrt(n/(n-1)) about its margin (NaN if n = 1)."""
-    means = []
+def fold_mean_draws(d: np.ndarray, folds: list) -> tuple[float, np.ndarray]:
+    """The mean over folds of the tool-mean of ``d`` (n_tools,), and its (draws,) bootstrap
+    under `category_draws`' ``folds``, each fold's draws widened by sqrt(n/(n-1)) about the
+    fold's own mean (NaN if n = 1)."""
+    margins, means = [], []
     for member, pick, size in folds:
         sums = member @ d
         margin = sums.sum() / size.sum()
         drawn = sums[pick].sum(1) / size[pick].sum(1)
         n = len(size)
+        margins.append(margin)
         means.append(margin + (drawn - margin) * np.sqrt(n / (n - 1)) if n > 1
                      else np.full(len(pick), np.nan))
-    return np.mean(means, axis=0)
+    return float(np.mean(margins)), np.mean(means, axis=0)
 
 
 def margin_intervals(rows: pd.DataFrame, baselines=("constant", "scw"), draws: int = 10000,
@@ -68,8 +71,7 @@ def margin_intervals(rows: pd.DataFrame, baselines=("constant", "scw"), draws: i
         ours = tool_scores(g["ours"].fillna(1), g["truth"])
         for base in (b for b in baselines if b in g):
             d = ours - tool_scores(g[base].fillna(1), g["truth"])
-            margin = pd.Series(d).groupby(g["fold"].to_numpy()).mean().mean()
-            sample = fold_mean_draws(d, folds)
+            margin, sample = fold_mean_draws(d, folds)
             records.append({"task": task, "baseline": base, "margin": margin,
                             "low": np.quantile(sample, tail), "high": np.quantile(sample, 1 - tail),
                             "below_zero": float(np.mean(sample <= 0)) if np.isfinite(sample).all()
