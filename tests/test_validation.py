@@ -353,3 +353,19 @@ def test_scan_calibration_trials_pool_each_training_tool_once_per_kind_of_scan()
         [[v] for v in list(web.value[:7]) + list(kinect.value)],
         list(labels[:7]) + list(labels[:6]), steps=20).thresholds
     assert tuple(cuts["pooled"]) == tuple(pooled)           # 13 observations: 7 clean, 6 scans
+
+
+def test_floor_trials_score_each_fold_and_average_over_folds():
+    from scripts.floor_trials import fold_table
+    # floor 3 rates both folds' tools right; floor 0.01 is one off in fold 1 (8/9); the
+    # constant rating (2) is one off for the tools rated 1
+    rows = pd.DataFrame([{"floor": floor, "fold_seed": 0, "rule": "k=1", "fold": fold,
+                          "tool": f"x{fold}{i}", "truth": truth, "constant": 2,
+                          "rating": truth + (floor < 1 and fold == 1)}
+                         for floor in (0.01, 3.0) for fold in (0, 1)
+                         for i, truth in enumerate((1, 2))])
+    table = fold_table(rows).set_index("floor")
+    assert table.loc[3.0, "fold0"] == table.loc[3.0, "fold1"] == table.loc[3.0, "mean"] == 1.0
+    assert table.loc[0.01, "fold1"] == pytest.approx(8 / 9, abs=1e-4)
+    assert table.loc[0.01, "mean"] == pytest.approx((1 + 8 / 9) / 2, abs=1e-4)
+    assert table.loc[0.01, "constant"] == pytest.approx((8 / 9 + 1) / 2, abs=1e-4)
