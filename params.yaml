@@ -147,12 +147,14 @@ learning:
   # function's own bound). Chosen on the validate stage's folds, ToolWeb only
   # (scripts/validation_trials, reports/validation/trials_floor.csv): a floor of 3 keeps a task
   # function from memorising the training categories, which is what a held-out category needs.
-  # Lifting lost with it (0.939 -> 0.909). Scooping's fold figure rose (0.870 -> 0.893) only
-  # through a degenerate fit (signal variance 1.8e4 times the targets', predictions of -853 to
-  # 827 grains on a 0-64 score); with the signal variance held at 10 it gives 0.877: both keep
-  # the bound.
+  # Lifting lost with it (0.939 -> 0.909). Scooping kept the bound while its value was the task
+  # function's (its floor-3 fit is degenerate: predictions of -853 to 827 grains on a 0-64
+  # score); since the check rates a tool by a simulated value, only its ranking of the
+  # candidates counts, and with floor 3 scooping's check (k = 1) rose from 0.910 to 0.937 on the
+  # stage's split and from 0.916 to 0.922 on a second (scripts/floor_trials.py,
+  # reports/validation/trials_floor_check.csv).
   length_scale_floor: {hammering_nail: 3.0, lifting_pancake: 0.01, rolling_dough: 3.0,
-                       cutting_lasagna: 3.0, scooping_grains: 0.01}
+                       cutting_lasagna: 3.0, scooping_grains: 3.0}
 
 validate:
   # Grouped K-fold cross-validation over ToolWeb (folds by category): the development loop.
