@@ -27,13 +27,12 @@ from scripts.check_trials import candidate_runs, fold_rows
 from scripts.trial_inputs import ROOT, fold_inputs
 
 
-def floor_rows(task: str, floor: float, fold_seed: int, cands: pd.DataFrame, runs: pd.Series,
-               inputs, threads: int | None) -> pd.DataFrame:
+def floor_rows(task: str, data, floor: float, fold_seed: int, cands: pd.DataFrame,
+               runs: pd.Series, inputs, threads: int | None) -> pd.DataFrame:
     """Every rule's rating of every held-out tool (`scripts.check_trials.fold_rows`) with the
-    fold task functions fitted at length-scale ``floor``, on the split seeded ``fold_seed``."""
+    fold task functions fitted at length-scale ``floor``, on the split seeded ``fold_seed``
+    (``data``: the task's `task_data`)."""
     p, learning = inputs.p, inputs.learning
-    data = task_data(task, inputs.ptools, inputs.augmented, inputs.labels, ROOT / p.sim_dir,
-                     ROOT / p.learning_dir)
     gp = gp_settings(learning.gp, {task: floor}, task)
     if threads:
         gp["n_threads"] = threads
@@ -69,7 +68,9 @@ def main():
     inputs = fold_inputs()
     cands, _ = load_scans(ROOT / inputs.p.candidates_dir)
     runs = candidate_runs(cands, args.task, args.sim_dir, inputs.p.workers)
-    rows = pd.concat([floor_rows(args.task, floor, seed, cands, runs, inputs, args.threads)
+    data = task_data(args.task, inputs.ptools, inputs.augmented, inputs.labels,
+                     ROOT / inputs.p.sim_dir, ROOT / inputs.p.learning_dir)  # read once
+    rows = pd.concat([floor_rows(args.task, data, floor, seed, cands, runs, inputs, args.threads)
                       for floor in args.floors for seed in args.fold_seeds], ignore_index=True)
     table = fold_table(rows)
     table.to_csv(args.out, index=False)
