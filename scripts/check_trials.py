@@ -73,8 +73,9 @@ def fold_values(gp, cands: pd.DataFrame, runs: pd.Series, task: str) -> dict[str
     return values
 
 
-def fold_rows(task, data, fold_of, fold, cands, runs, settings) -> pd.DataFrame:
-    """Every rule's rating of the held-out tools of one fold (one row per tool and rule)."""
+def fold_task_function(task, data, fold_of, fold, settings) -> tuple:
+    """One fold's training tools (a set), held-out tools (sorted), the training folds'
+    constant rating and the fold's task function."""
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of[t] != fold}
     _, constant = fold_baselines(task, best_values(data.ptools), data.labels, train,
@@ -82,18 +83,32 @@ def fold_rows(task, data, fold_of, fold, cands, runs, settings) -> pd.DataFrame:
     test = sorted(set(labels.index) - train)
     gp, _ = fit_fold_gp(data, gp_tools(data, test), settings["fit_size"], settings["seed"],
                         settings["gp"])
-    rated = cands[cands.cloud.isin(labels.index)]
+    return train, test, constant, gp
+
+
+def rule_rows(task, fold, values: dict, labels: pd.Series, train, test, constant,
+              steps: int) -> pd.DataFrame:
+    """Each rule's rating of the held-out tools ``test`` (``values``: rule -> tool -> value),
+    by thresholds calibrated on the ``train`` tools' values against ``labels`` (tool ->
+    rating); a tool without a value is rated 1. One row per tool and rule."""
     rows = []
-    for rule, value in fold_values(gp, rated, runs, task).items():
+    for rule, value in values.items():
         known = {t: [v] for t, v in value.items() if t in train}
-        cal = calibrate_thresholds(known, {t: int(labels[t]) for t in known},
-                                   steps=settings["steps"])
+        cal = calibrate_thresholds(known, {t: int(labels[t]) for t in known}, steps=steps)
         for tool in test:
             rating = int(ratings_from_thresholds([value[tool]], cal.thresholds)[0]) \
                 if tool in value else 1
             rows.append({"task": task, "fold": fold, "tool": tool, "rule": rule,
                          "truth": int(labels[tool]), "rating": rating, "constant": constant})
     return pd.DataFrame(rows)
+
+
+def fold_rows(task, data, fold_of, fold, cands, runs, settings) -> pd.DataFrame:
+    """Every rule's rating of the held-out tools of one fold (one row per tool and rule)."""
+    train, test, constant, gp = fold_task_function(task, data, fold_of, fold, settings)
+    labels = data.labels.set_index("tool")["rating"]
+    values = fold_values(gp, cands[cands.cloud.isin(labels.index)], runs, task)
+    return rule_rows(task, fold, values, labels, train, test, constant, settings["steps"])
 
 
 def summary(rows: pd.DataFrame) -> pd.DataFrame:

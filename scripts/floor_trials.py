@@ -13,6 +13,12 @@ reports it.
 
     python -m scripts.floor_trials --task scooping_grains --floors 0.01 3 --fold-seeds 0 1 \\
         --sim-dir /tmp/check_runs --out reports/validation/trials_floor_check.csv
+
+``--choose CSV`` prints, for each of ``--floors``, the k that `scripts.check_trials.chosen_k`
+chooses from such a table (each split's mean over folds is one table), and stops:
+
+    python -m scripts.floor_trials --task scooping_grains --floors 3 \
+        --choose reports/validation/trials_floor_check.csv
 """
 import argparse
 from pathlib import Path
@@ -23,7 +29,7 @@ from ptool.evaluation.scans import load_scans
 from ptool.evaluation.validation import grouped_folds, task_data
 from ptool.learning.calibration import metric1
 from ptool.learning.stage import gp_settings
-from scripts.check_trials import candidate_runs, fold_rows
+from scripts.check_trials import candidate_runs, chosen_k, fold_rows
 from scripts.trial_inputs import ROOT, fold_inputs
 
 
@@ -43,9 +49,10 @@ def floor_rows(task: str, data, floor: float, fold_seed: int, cands: pd.DataFram
     return pd.concat(rows, ignore_index=True).assign(floor=floor, fold_seed=fold_seed)
 
 
-def fold_table(rows: pd.DataFrame) -> pd.DataFrame:
-    """Metric 1 per (floor, split, rule) and fold, the mean over folds, and the constant's."""
-    keys = ["floor", "fold_seed", "rule"]
+def fold_table(rows: pd.DataFrame, keys=("floor", "fold_seed", "rule")) -> pd.DataFrame:
+    """Metric 1 per ``keys`` (columns of ``rows``: a floor, split and rule) and fold, the mean
+    over folds, and the constant's."""
+    keys = list(keys)
     per_fold = rows.groupby(keys + ["fold"]).apply(
         lambda g: metric1(g.rating, g.truth)).unstack("fold")
     per_fold.columns = [f"fold{c}" for c in per_fold.columns]
@@ -55,16 +62,35 @@ def fold_table(rows: pd.DataFrame) -> pd.DataFrame:
     return per_fold.assign(constant=constant).round(4).reset_index()
 
 
+def chosen_at(table: pd.DataFrame, task: str, floor: float) -> int:
+    """The k `chosen_k` chooses for ``task`` at ``floor`` from ``table`` (`fold_table`'s), one
+    split's mean over folds per table."""
+    at = table[table.floor == floor]
+    if at.empty:
+        raise SystemExit(f"the table has no trial at floor {floor}")
+    splits = [g.set_index("rule")[["mean"]].rename(columns={"mean": task})
+              for _, g in at.groupby("fold_seed")]
+    return chosen_k(splits)[task]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--task", required=True)
     parser.add_argument("--floors", type=float, nargs="+", required=True)
     parser.add_argument("--fold-seeds", type=int, nargs="+", default=[0])
-    parser.add_argument("--sim-dir", type=Path, required=True,
+    parser.add_argument("--sim-dir", type=Path,
                         help="folder that keeps the candidates' runs (resumable)")
-    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--out", type=Path)
+    parser.add_argument("--choose", type=Path, metavar="CSV",
+                        help="print the k chosen at each floor from this table, and stop")
     parser.add_argument("--threads", type=int, help="BLAS threads per fit")
     args = parser.parse_args()
+    if args.choose:
+        table = pd.read_csv(args.choose)
+        print({floor: chosen_at(table, args.task, floor) for floor in args.floors})
+        return
+    if args.sim_dir is None or args.out is None:
+        parser.error("--sim-dir and --out are needed to run the trials")
     inputs = fold_inputs()
     cands, _ = load_scans(ROOT / inputs.p.candidates_dir)
     runs = candidate_runs(cands, args.task, args.sim_dir, inputs.p.workers)

@@ -234,22 +234,38 @@ def test_k_is_the_smallest_within_the_tolerance_of_the_best_mean():
     assert chosen_k([two]) == {"a": 1, "b": 0}                  # 0.95 ties 0.95: the smaller
 
 
-def test_committed_check_candidates_follow_the_committed_trials():
+FLOOR_TRIAL_TASK = "scooping_grains"     # the task of reports/validation/trials_floor_check.csv
+
+
+def committed_choice(tables: list) -> dict:
+    """The k per task the committed trials choose: the check trials' (``tables``), but for the
+    task whose floor was trialled after them, the floor trial's at its committed floor."""
     from ptool.pipeline.params import load_params
     from scripts.check_trials import chosen_k
+    from scripts.floor_trials import chosen_at
+    root = Path(__file__).resolve().parent.parent
+    floor = load_params("learning", root / "params.yaml").length_scale_floor[FLOOR_TRIAL_TASK]
+    trial = pd.read_csv(root / "reports" / "validation" / "trials_floor_check.csv")
+    return chosen_k(tables) | {FLOOR_TRIAL_TASK: chosen_at(trial, FLOOR_TRIAL_TASK, floor)}
+
+
+def test_committed_check_candidates_follow_the_committed_trials():
+    from ptool.pipeline.params import load_params
     root = Path(__file__).resolve().parent.parent
     tables = [pd.read_csv(root / "reports" / "validation" / f"trials_check_seed{s}.csv",
                           index_col=0) for s in (0, 1)]
-    assert chosen_k(tables) == dict(load_params("learning", root / "params.yaml").check_candidates)
+    committed = dict(load_params("learning", root / "params.yaml").check_candidates)
+    assert committed_choice(tables) == committed
 
 
 def test_committed_trial_rows_choose_the_committed_check_candidates():
     from ptool.pipeline.params import load_params
-    from scripts.check_trials import chosen_k, summary
+    from scripts.check_trials import summary
     root = Path(__file__).resolve().parent.parent
     tables = [summary(pd.read_parquet(root / "reports" / "validation"
                                       / f"trials_check_rows_seed{s}.parquet")) for s in (0, 1)]
-    assert chosen_k(tables) == dict(load_params("learning", root / "params.yaml").check_candidates)
+    committed = dict(load_params("learning", root / "params.yaml").check_candidates)
+    assert committed_choice(tables) == committed
 
 
 def test_nested_choice_rates_each_fold_by_the_k_the_other_folds_chose():
@@ -369,3 +385,41 @@ def test_floor_trials_score_each_fold_and_average_over_folds():
     assert table.loc[0.01, "fold1"] == pytest.approx(8 / 9, abs=1e-4)
     assert table.loc[0.01, "mean"] == pytest.approx((1 + 8 / 9) / 2, abs=1e-4)
     assert table.loc[0.01, "constant"] == pytest.approx((8 / 9 + 1) / 2, abs=1e-4)
+
+
+def test_floor_trials_choose_k_at_a_floor_from_both_splits():
+    from scripts.floor_trials import chosen_at
+    # at floor 3, k = 1 is best on split 0 and k = 2 on split 1; k = 2's mean over the splits
+    # is the best; at floor 0.01, k = 1 is within the tolerance of k = 2 and smaller
+    table = pd.DataFrame([
+        {"floor": 3.0, "fold_seed": 0, "rule": "k=1", "mean": 0.94},
+        {"floor": 3.0, "fold_seed": 0, "rule": "k=2", "mean": 0.935},
+        {"floor": 3.0, "fold_seed": 1, "rule": "k=1", "mean": 0.91},
+        {"floor": 3.0, "fold_seed": 1, "rule": "k=2", "mean": 0.93},
+        {"floor": 0.01, "fold_seed": 0, "rule": "k=1", "mean": 0.92},
+        {"floor": 0.01, "fold_seed": 0, "rule": "k=2", "mean": 0.921}])
+    assert chosen_at(table, "scooping_grains", 3.0) == 2
+    assert chosen_at(table, "scooping_grains", 0.01) == 1
+    with pytest.raises(SystemExit):
+        chosen_at(table, "scooping_grains", 1.0)
+
+
+def test_chosen_trials_pick_by_trial_0_among_the_best_ranked_and_average_the_runs():
+    from ptool.geometry.ptool import VECTOR_NAMES
+    from scripts.chosen_trials import mean_of_runs, winners
+
+    class Ranked:                        # ranks a candidate by its first input
+        def predict(self, X):
+            return X[:, 0]
+
+    cands = pd.DataFrame(0.0, index=[10, 11, 12, 13], columns=list(VECTOR_NAMES))
+    cands[VECTOR_NAMES[0]] = [3.0, 2.0, 1.0, 5.0]
+    cands["cloud"] = ["a", "a", "a", "b"]
+    runs = pd.Series({10: 0.2, 11: 0.9, 12: 1.0, 13: 0.1})
+    # a's two best-ranked are 10 and 11; 12 runs best but is ranked third
+    assert winners(Ranked(), cands, runs, 2).to_dict() == {"a": 11, "b": 13}
+    assert winners(Ranked(), cands, runs, 3).to_dict() == {"a": 12, "b": 13}
+    three = pd.DataFrame({"value_0": [1.0, 2.0], "value_1": [3.0, np.nan],
+                          "value_2": [5.0, 4.0]}, index=[11, 13])
+    assert mean_of_runs(three, 1, 0.0).tolist() == [1.0, 2.0]
+    assert mean_of_runs(three, 3, -1.0).tolist() == [3.0, 5.0 / 3]   # the failed run at -1
