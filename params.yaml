@@ -131,9 +131,11 @@ learning:
   # smallest k whose mean over two splits is within 0.002 of the best (python -m
   # scripts.check_trials --choose reports/validation/trials_check_seed*.csv). At most 20, so
   # that an assessment stays quick (a run is about 0.15 CPU s); every candidate (a median of
-  # 59 per ToolWeb cloud) was not a choice.
+  # 59 per ToolWeb cloud) was not a choice. Scooping's k was chosen again by the same rule at
+  # its floor of 3, from the floor trial's two splits (python -m scripts.floor_trials --task
+  # scooping_grains --floors 3 --choose reports/validation/trials_floor_check.csv): 1 -> 2.
   check_candidates: {hammering_nail: 0, lifting_pancake: 20, rolling_dough: 20,
-                     cutting_lasagna: 5, scooping_grains: 1}
+                     cutting_lasagna: 5, scooping_grains: 2}
   # 1 trial per augmented p-tool (the ToolWeb p-tools keep the simulate stage's 3): 10 000 distinct
   # training p-tools per task in 10 000 runs, so that `make repro` fits in 2 hours on 2 cores.
   trials: 1
