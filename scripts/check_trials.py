@@ -59,24 +59,37 @@ def candidate_runs(cands: pd.DataFrame, task: str, folder: Path, workers: int) -
     return runs["value"].fillna(score_range(task)[0])
 
 
-def fold_values(gp, cands: pd.DataFrame, runs: pd.Series, task: str) -> dict[str, dict]:
-    """Each rule's value of every tool: rule -> tool -> value."""
+def rankings(gp, cands: pd.DataFrame) -> tuple[pd.Series, dict]:
+    """The task function's mean of every candidate (index: ``cands``') and each tool's
+    candidates best first, as `ptool.assessment.choice` ranks them (tool -> index)."""
     mean = pd.Series(gp.predict(cands[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)),
                      index=cands.index)
+    order = {tool: mean[rows].sort_values(ascending=False, kind="stable").index
+             for tool, rows in cands.groupby("cloud").groups.items()}
+    return mean, order
+
+
+def checked_winner(order: pd.Index, runs: pd.Series, k) -> int:
+    """The candidate that checking the first ``k`` of ``order`` (None: all) chooses: the first
+    with the best run (``runs``: trial 0 of each candidate)."""
+    return runs[order[:k]].idxmax()
+
+
+def fold_values(gp, cands: pd.DataFrame, runs: pd.Series, task: str) -> dict[str, dict]:
+    """Each rule's value of every tool: rule -> tool -> value."""
+    mean, orders = rankings(gp, cands)
     clipped = mean.clip(*score_range(task))
     values = {rule_name(k): {} for k in (0, *KS)}
-    for tool, rows in cands.groupby("cloud").groups.items():
-        order = mean[rows].sort_values(ascending=False, kind="stable").index   # as choose ranks
+    for tool, order in orders.items():
         values[rule_name(0)][tool] = float(clipped[order[0]])
         for k in KS:
-            values[rule_name(k)][tool] = float(runs[order[:k]].max())
+            values[rule_name(k)][tool] = float(runs[checked_winner(order, runs, k)])
     return values
 
 
-def fold_task_function(task, data, fold_of, fold, settings) -> tuple:
+def fold_task_function(task, data, labels: pd.Series, fold_of, fold, settings) -> tuple:
     """One fold's training tools (a set), held-out tools (sorted), the training folds'
-    constant rating and the fold's task function."""
-    labels = data.labels.set_index("tool")["rating"]
+    constant rating and the fold's task function (``labels``: tool -> rating)."""
     train = {t for t in labels.index if fold_of[t] != fold}
     _, constant = fold_baselines(task, best_values(data.ptools), data.labels, train,
                                  settings["steps"])
@@ -105,8 +118,8 @@ def rule_rows(task, fold, values: dict, labels: pd.Series, train, test, constant
 
 def fold_rows(task, data, fold_of, fold, cands, runs, settings) -> pd.DataFrame:
     """Every rule's rating of the held-out tools of one fold (one row per tool and rule)."""
-    train, test, constant, gp = fold_task_function(task, data, fold_of, fold, settings)
     labels = data.labels.set_index("tool")["rating"]
+    train, test, constant, gp = fold_task_function(task, data, labels, fold_of, fold, settings)
     values = fold_values(gp, cands[cands.cloud.isin(labels.index)], runs, task)
     return rule_rows(task, fold, values, labels, train, test, constant, settings["steps"])
 

@@ -16,30 +16,23 @@ mean, as the validate stage reports it, beside the constant's. Runs are kept in 
 import argparse
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from ptool.evaluation.scans import load_scans
 from ptool.evaluation.validation import grouped_folds, task_data
-from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.stage import checked_candidates, gp_settings, score_range
 from ptool.sim.batch import simulate_many
-from scripts.check_trials import candidate_runs, fold_task_function, rule_rows
+from scripts.check_trials import (candidate_runs, checked_winner, fold_task_function, rankings,
+                                  rule_rows)
 from scripts.floor_trials import fold_table
 from scripts.trial_inputs import ROOT, fold_inputs
 
 
 def winners(gp, cands: pd.DataFrame, runs: pd.Series, k: int) -> pd.Series:
-    """Each tool's chosen candidate (index: tool; value: its ``cands`` index): of the ``k``
-    the task function ranks highest, the first with the best trial-0 run (``runs``), as
-    `ptool.assessment.choice.pick` chooses."""
-    mean = pd.Series(gp.predict(cands[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)),
-                     index=cands.index)
-    chosen = {}
-    for tool, rows in cands.groupby("cloud").groups.items():
-        order = mean[rows].sort_values(ascending=False, kind="stable").index[:k]
-        chosen[tool] = runs[order].idxmax()
-    return pd.Series(chosen)
+    """Each tool's chosen candidate (index: tool; value: its ``cands`` index) when its ``k``
+    best-ranked candidates are checked by their trial-0 runs (``runs``)."""
+    _, orders = rankings(gp, cands)
+    return pd.Series({tool: checked_winner(order, runs, k) for tool, order in orders.items()})
 
 
 def mean_of_runs(runs: pd.DataFrame, n: int, floor: float) -> pd.Series:
@@ -77,7 +70,8 @@ def main():
     for seed in args.fold_seeds:
         fold_of = grouped_folds(inputs.labels.tool.unique(), p.folds, seed)
         for fold in range(p.folds):
-            train, test, constant, gp = fold_task_function(task, data, fold_of, fold, settings)
+            train, test, constant, gp = fold_task_function(task, data, labels, fold_of,
+                                                           fold, settings)
             folds.append((seed, fold, train, test, constant, winners(gp, rated, runs, k)))
             print(f"split {seed} fold {fold}: task function fitted", flush=True)
     chosen = sorted(set().union(*(set(f[-1]) for f in folds)))

@@ -17,7 +17,7 @@ reports it.
 ``--choose CSV`` prints, for each of ``--floors``, the k that `scripts.check_trials.chosen_k`
 chooses from such a table (each split's mean over folds is one table), and stops:
 
-    python -m scripts.floor_trials --task scooping_grains --floors 3 \
+    python -m scripts.floor_trials --task scooping_grains --floors 3 \\
         --choose reports/validation/trials_floor_check.csv
 """
 import argparse

@@ -404,6 +404,24 @@ def test_floor_trials_choose_k_at_a_floor_from_both_splits():
         chosen_at(table, "scooping_grains", 1.0)
 
 
+def test_check_trials_value_each_rule_by_the_best_run_of_the_best_ranked():
+    from ptool.geometry.ptool import VECTOR_NAMES
+    from scripts.check_trials import fold_values
+
+    class Ranked:                        # ranks a candidate by its first input
+        def predict(self, X):
+            return X[:, 0]
+
+    cands = pd.DataFrame(0.0, index=[10, 11, 12], columns=list(VECTOR_NAMES))
+    cands[VECTOR_NAMES[0]] = [3.0, 2.0, 1.0]
+    cands["cloud"] = "a"
+    runs = pd.Series({10: 0.2, 11: 0.9, 12: 0.5})
+    values = fold_values(Ranked(), cands, runs, "cutting_lasagna")
+    assert values["chain"] == {"a": 1.0}            # the best mean, 3.0, clipped to the range
+    assert values["k=1"] == {"a": 0.2} and values["k=2"] == {"a": 0.9}
+    assert values["k=all"] == {"a": 0.9}
+
+
 def test_chosen_trials_pick_by_trial_0_among_the_best_ranked_and_average_the_runs():
     from ptool.geometry.ptool import VECTOR_NAMES
     from scripts.chosen_trials import mean_of_runs, winners
