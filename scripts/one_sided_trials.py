@@ -28,7 +28,8 @@ import pandas as pd
 from ptool.evaluation.scans import assess_clouds, load_scans, save_scans
 from ptool.evaluation.validation import ScanSet, rate_fold, task_data
 from ptool.learning.calibration import metric1
-from ptool.learning.stage import checked_candidates, gp_settings, load_checks, save_checks
+from ptool.learning.stage import (checked_candidates, checked_trials, gp_settings, load_checks,
+                                 save_checks)
 from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
 
 VIEW = (0.0, 0.0, 1.0)       # the simulated scanner's arc is above the table (`ptool.data.kinect`)
@@ -79,6 +80,7 @@ def main():
                          ROOT / p.learning_dir)
         settings["gp"] = gp_settings(learning.gp, learning.length_scale_floor, task)
         settings["check_candidates"] = checked_candidates(learning.check_candidates, task)
+        settings["check_trials"] = checked_trials(learning.check_trials, task)
         files = {kind: args.work_dir / "checks" / f"{task}_{kind}.parquet" for kind in tables}
         sets = {kind: ScanSet(table, {}, load_checks(files[kind], table, p.seed)
                               | inputs.stage_checks(task, kind, table))

@@ -27,8 +27,8 @@ from ptool.assessment.choice import chosen_values
 from ptool.evaluation.scans import load_scans
 from ptool.evaluation.validation import fit_fold_gp, gp_tools, task_data
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
-from ptool.learning.stage import (checked_candidates, gp_settings, load_checks, save_checks,
-                                  score_range)
+from ptool.learning.stage import (checked_candidates, checked_trials, gp_settings, load_checks,
+                                  save_checks, score_range)
 from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
 
 KINDS = ("web", "kinect")
@@ -58,7 +58,8 @@ def fold_rows(task, data, fold_of, fold, scans, checked, settings) -> pd.DataFra
     for kind in KINDS:
         table = scans[kind][scans[kind].cloud.isin(labels.index)]
         chosen[kind] = chosen_values(table, gp, task, settings["k"], score_range(task),
-                                     settings["seed"], settings["workers"], checked[kind])
+                                     settings["seed"], settings["workers"], checked[kind],
+                                     settings["trials"])
     thresholds = rule_thresholds(chosen, train, labels, settings["steps"])
     rows = []
     for kind in KINDS:
@@ -98,6 +99,7 @@ def main():
         settings = {"steps": learning.threshold_steps, "fit_size": learning.fit_size,
                     "seed": p.seed, "workers": p.workers,
                     "k": checked_candidates(learning.check_candidates, task),
+                    "trials": checked_trials(learning.check_trials, task),
                     "gp": gp_settings(learning.gp, learning.length_scale_floor, task)}
         files = {kind: args.checks_dir / f"{task}_{kind}.parquet" for kind in KINDS}
         checked = {kind: load_checks(files[kind], scans[kind], p.seed)

@@ -118,6 +118,9 @@ learning:
   # scripts.check_trials, reports/validation/trials_check_seed*.csv).
   check_candidates: {hammering_nail: 0, lifting_pancake: 0, rolling_dough: 5,
                      cutting_lasagna: 5, scooping_grains: 1}
+  # Per task, the runs the chosen candidate is valued by (their mean; 1: trial 0 alone).
+  check_trials: {hammering_nail: 1, lifting_pancake: 1, rolling_dough: 3,
+                 cutting_lasagna: 1, scooping_grains: 1}
   trials: 1
   seed: 0
   gp:

@@ -97,6 +97,40 @@ def test_a_failed_check_scores_the_floor_and_keeps_the_first_choice(monkeypatch)
         check_module.checked_choice(table, [0.7, 0.5, 0.2], TASK, -1, 0.0)
 
 
+def test_the_chosen_candidate_is_valued_by_the_mean_of_its_runs(monkeypatch):
+    from ptool.assessment import choice as check_module
+    from ptool.sim.run import SimResult
+
+    def fake(vector, task, seed=0, trials=1, **kinds):    # trial 0: the first input; then
+        runs = (vector[0], float("nan"), vector[0] / 2)[:trials]   # a failure, half of it
+        return SimResult(task, float(np.nanmean(runs)), True, "", runs,
+                         ("", "no contact", "")[:trials], int(trials > 1))
+    monkeypatch.setattr(check_module, "simulate", fake)
+    table = pd.DataFrame(np.tile(np.asarray(VECTOR_LOWER) + 0.5 * (np.asarray(VECTOR_UPPER)
+                                                                   - VECTOR_LOWER), (3, 1)),
+                         columns=list(VECTOR_NAMES), index=[4, 8, 6]).assign(
+        grasp_kind="superquadric", action_kind="superquadric", cloud="a")
+    table[VECTOR_NAMES[0]] = [0.2, 0.6, 0.9]               # the third is not among the 2 checked
+    first, once = check_module.checked_choice(table, [0.7, 0.5, 0.2], TASK, 2, -1.0)
+    assert first == 1 and once == (0.6, "")
+    first, thrice = check_module.checked_choice(table, [0.7, 0.5, 0.2], TASK, 2, -1.0,
+                                                trials=3)
+    assert first == 1 and thrice.value == pytest.approx((0.6 - 1.0 + 0.3) / 3)  # failed: floor
+    assert thrice.reason == "simulation failed (1 of 3 runs: no contact)"
+    with pytest.raises(PtoolError, match="whole number >= 1"):
+        check_module.checked_choice(table, [0.7, 0.5, 0.2], TASK, 2, -1.0, trials=0)
+
+    class Ranked:                                            # the table's order, best first
+        def predict(self, X, return_std=False):
+            mean = -np.arange(len(X), dtype=float)
+            return (mean, np.ones(len(X))) if return_std else mean
+    repeated = {}
+    chosen = check_module.chosen_values(table, Ranked(), TASK, 2, (-1.0, 1.0), trials=3,
+                                        repeated=repeated)
+    assert chosen.loc["a", "candidate"] == 8 and chosen.loc["a", "value"] == thrice.value
+    assert set(repeated) == {8}                              # kept for the next fold
+
+
 def test_checks_do_not_depend_on_the_number_of_processes():
     from ptool.assessment.choice import check_many, check_pool
 
@@ -171,7 +205,14 @@ def test_model_files_round_trip_and_corruption_is_refused(model, tmp_path):
     assert loaded.thresholds == model.thresholds
     assert loaded.score_range == model.score_range
     assert loaded.check_candidates == model.check_candidates
+    assert loaded.check_trials == model.check_trials == 1
     meta = json.loads((tmp_path / f"{TASK}.json").read_text())
+    (tmp_path / f"{TASK}.json").write_text(json.dumps({k: v for k, v in meta.items()
+                                                       if k != "check_trials"}))
+    assert load_task_model(TASK, tmp_path).check_trials == 1   # before the field: trial 0 alone
+    (tmp_path / f"{TASK}.json").write_text(json.dumps(meta | {"check_trials": 0}))
+    with pytest.raises(PtoolError, match="corrupted model file"):
+        load_task_model(TASK, tmp_path)
     for key in ("score_range", "check_candidates"):           # a model file from before the field
         (tmp_path / f"{TASK}.json").write_text(json.dumps({k: v for k, v in meta.items()
                                                            if k != key}))

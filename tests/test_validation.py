@@ -117,7 +117,7 @@ def test_the_chain_rates_the_best_simulated_of_the_top_ranked_candidates(monkeyp
 
     calls = []
 
-    def check_many(table, task, floor, seed, pool):
+    def check_many(table, task, floor, seed, pool, trials=1):
         calls.append(list(table.index))
         assert pool is not None                               # workers=2: a process pool
         value = simulated[table.index]
@@ -312,7 +312,8 @@ def test_a_fold_calibrates_on_one_kind_of_scan_and_checks_the_others_on_held_out
     fold_of = {"bottle_1_3dwh": 0, "bottle_2_3dwh": 0, "mug_1_3dwh": 1, "mug_2_3dwh": 1}
     seen, calibrated = [], []
 
-    def chosen_values(table, gp, task, k, value_range, seed, workers, checked):
+    def chosen_values(table, gp, task, k, value_range, seed, workers, checked, trials,
+                      repeated):
         seen.append((sorted(table.cloud.unique()), id(checked)))
         index = sorted(table.cloud.unique())
         return pd.DataFrame({"candidate": 0, "value": 2.5, "predicted": 2.0, "std": 0.1,
@@ -337,7 +338,8 @@ def test_a_fold_calibrates_on_one_kind_of_scan_and_checks_the_others_on_held_out
              "kinect": validation.ScanSet(web[web.cloud != "bottle_2_3dwh"], {}),
              "none": validation.ScanSet(web[web.cloud == "mug_1_3dwh"], {})}
     settings = {"threshold_steps": 10, "fit_size": 10, "seed": 0, "gp": {},
-                "scw_ideal_tools": 1, "scw_nu": 0.2, "check_candidates": 1, "workers": 1}
+                "scw_ideal_tools": 1, "scw_nu": 0.2, "check_candidates": 1, "check_trials": 1,
+                "workers": 1}
     rated = validation.rate_fold("scooping_grains", data, fold_of, 0, scans, scw_train={},
                                  settings=settings, calibrate_on="web")
     assert seen[0][0] == tools                                   # training tools too

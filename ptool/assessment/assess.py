@@ -5,7 +5,8 @@ is scored by the task function and the best kept. Its part segments give the poi
 and the points that act; its cloud -> p-tool transform and the task frame give the pose. Our
 addition: the candidates the task function ranks highest (the model file's
 ``check_candidates``; 0 for the paper's rule) are simulated in the task's world, and the tool
-is rated by, and held as, the one that does best (`ptool.assessment.choice`).
+is held as the one that does best and rated by its mean over the model file's ``check_trials``
+runs (`ptool.assessment.choice`).
 """
 import warnings
 from concurrent.futures import Executor
@@ -92,14 +93,15 @@ def choose(cands: Candidates, model: TaskModel, seed: int = 0,
            pool: Executor | None = None) -> Assessment:
     """The candidate p-tool ``model``'s task is rated by, its rating and its grasp pose: of the
     ``model.check_candidates`` candidates the task function ranks highest, the one that does
-    best in simulation (`ptool.assessment.choice`; runs seeded from ``seed``, in ``pool``, a
-    `check_pool`; None: this process)."""
+    best in simulation, valued over ``model.check_trials`` runs (`ptool.assessment.choice`;
+    runs seeded from ``seed``, in ``pool``, a `check_pool`; None: this process)."""
     X = cands.table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     mean = model.gp.predict(X)                 # the std of the chosen p-tool only, below
     order = np.argsort(-mean, kind="stable")
     predicted = np.clip(mean[order], *model.score_range)
     first, checked = checked_choice(cands.table.iloc[order], predicted, model.task,
-                                    model.check_candidates, model.score_range[0], seed, pool)
+                                    model.check_candidates, model.score_range[0], seed, pool,
+                                    model.check_trials)
     best = int(order[first])
     _, std = model.gp.predict(X[best:best + 1], return_std=True)
     rating = ratings_from_thresholds([checked.value], model.thresholds)

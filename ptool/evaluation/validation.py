@@ -178,11 +178,13 @@ class ScanSet:
     scw : tool -> its ScW descriptors from the same scan
     checked : this task's checks of ``table``'s rows so far (`chosen_values`), kept from fold
         to fold (each run is deterministic)
+    repeated : this task's runs of the chosen candidates over ``check_trials`` runs so far
     """
 
     table: pd.DataFrame
     scw: dict
     checked: dict = field(default_factory=dict)
+    repeated: dict = field(default_factory=dict)
 
 
 NO_CHOICE = pd.DataFrame(columns=["candidate", "value", "predicted", "std", "check"])
@@ -201,8 +203,8 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
     ``scw_train`` holds every tool's ScW descriptors from its given
     segments (or its automatic ones where it has none); ``settings`` holds threshold_steps,
     fit_size, seed, gp (TaskFunction parameters), scw_ideal_tools, scw_nu, check_candidates
-    (best-ranked candidates simulated per tool, `ptool.assessment.choice.chosen_values`) and
-    workers (processes they run in).
+    (best-ranked candidates simulated per tool, `ptool.assessment.choice.chosen_values`),
+    check_trials (runs the chosen one is valued by) and workers (processes they run in).
     """
     if calibrate_on not in scans:
         raise PtoolError(f"calibrate_on = {calibrate_on!r} is not one of the scans {list(scans)}")
@@ -225,7 +227,8 @@ def rate_fold(task: str, data: FoldData, fold_of: dict[str, int], fold: int,
         table = scan.table[scan.table.cloud.isin(tools)]
         chosen[name] = chosen_values(table, gp, task, settings["check_candidates"],
                                      score_range(task), settings["seed"], settings["workers"],
-                                     scan.checked) if len(table) else NO_CHOICE
+                                     scan.checked, settings["check_trials"],
+                                     scan.repeated) if len(table) else NO_CHOICE
     chain = chain_calibration(chosen[calibrate_on].value, train_labels,
                               settings["threshold_steps"])[0]
     held = pd.DataFrame({"task": task, "fold": fold, "tool": test,

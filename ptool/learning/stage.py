@@ -132,6 +132,15 @@ def checked_candidates(counts: dict, task: str) -> int:
     return counts[task]
 
 
+def checked_trials(counts: dict, task: str) -> int:
+    """``task``'s number of runs a chosen candidate is valued by (params.yaml's
+    ``learning.check_trials``: task -> count), or `PtoolError`."""
+    if task not in counts:
+        raise PtoolError(f"learning.check_trials has no count for task '{task}'; give one "
+                         "(1: trial 0 alone, the nominal placement)")
+    return counts[task]
+
+
 def fit_task_function(table: pd.DataFrame, sim: pd.DataFrame, **gp_params) -> TaskFunction:
     """An exact GP from p-tools to simulated values."""
     X = table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
@@ -175,14 +184,15 @@ def score_range(task: str) -> tuple[float, float]:
 
 
 def task_model(task: str, gp: TaskFunction, thresholds, table: pd.DataFrame,
-               sim: pd.DataFrame, check_candidates: int) -> TaskModel:
+               sim: pd.DataFrame, check_candidates: int, check_trials: int = 1) -> TaskModel:
     """The model to save: the GP, its thresholds, the best simulated training p-tool, the
-    task score's range and how many best-ranked candidates an assessment simulates."""
+    task score's range, how many best-ranked candidates an assessment simulates and over how
+    many runs the chosen one is valued."""
     best = table.iloc[int(np.argmax(training_values(sim.loc[table.index])))]
     return TaskModel(task, gp, tuple(float(t) for t in thresholds),
                      best[list(VECTOR_NAMES)].to_numpy(dtype=np.float64),
                      (str(best.grasp_kind), str(best.action_kind)), score_range(task),
-                     int(check_candidates))
+                     int(check_candidates), int(check_trials))
 
 
 def toolweb_fit(gp: TaskFunction, ptools: pd.DataFrame, sim: pd.DataFrame, thresholds) -> dict:
