@@ -136,6 +136,16 @@ learning:
   # scooping_grains --floors 3 --choose reports/validation/trials_floor_check.csv): 1 -> 2.
   check_candidates: {hammering_nail: 0, lifting_pancake: 20, rolling_dough: 20,
                      cutting_lasagna: 5, scooping_grains: 2}
+  # Per task, over how many runs the chosen candidate is valued: the mean of trial 0 and
+  # trials with placement jitter, a failed run at the score's floor (1: trial 0 alone). Rolling
+  # 3, from the chosen-candidate trial on the validate stage's folds, ToolWeb only (python -m
+  # scripts.chosen_trials --task rolling_dough --trials 1 3 --fold-seeds 2 0 1 ...,
+  # reports/validation/trials_chosen_runs.csv): each split's mean over folds, 1 run / 3 runs,
+  # 0.9636 / 0.9681, 0.9362 / 0.9476 and, the confirming split stated beforehand, 0.9651 /
+  # 0.9677. The other tasks were not better with more runs in the physics alone (lifting's
+  # trial lost: 0.950 -> 0.947) and keep 1.
+  check_trials: {hammering_nail: 1, lifting_pancake: 1, rolling_dough: 3, cutting_lasagna: 1,
+                 scooping_grains: 1}
   # 1 trial per augmented p-tool (the ToolWeb p-tools keep the simulate stage's 3): 10 000 distinct
   # training p-tools per task in 10 000 runs, so that `make repro` fits in 2 hours on 2 cores.
   trials: 1
