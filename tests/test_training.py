@@ -7,8 +7,9 @@ from ptool.learning.gp import TaskFunction
 from ptool.geometry.ptool import VECTOR_LOWER, VECTOR_NAMES, VECTOR_UPPER
 from ptool.errors import PtoolError
 from ptool.assessment.choice import Check
-from ptool.learning.stage import (balanced_set, calibrate, gp_settings, load_checks, ptool_keys,
-                                  save_checks, simulate_reusing, task_model, training_values)
+from ptool.learning.stage import (balanced_set, calibrate, checked_candidates, checked_trials,
+                                  gp_settings, load_checks, ptool_keys, save_checks,
+                                  simulate_reusing, task_model, training_values)
 
 
 def ptool_table(n, seed=0):
@@ -82,8 +83,17 @@ def test_each_task_fits_with_its_own_length_scale_floor():
                     for t in floors)
     assert free.theta_[1:-1].min() < np.log(3.0) - 0.5
     assert smooth.theta_[1:-1].min() >= np.log(3.0) - 1e-9
-    with pytest.raises(PtoolError, match="no floor for task 'rolling_dough'"):
+    with pytest.raises(PtoolError, match="floor has no value for task 'rolling_dough'"):
         gp_settings({}, floors, "rolling_dough")
+
+
+def test_a_task_missing_from_a_per_task_setting_is_named():
+    assert checked_candidates({"lifting_pancake": 20}, "lifting_pancake") == 20
+    assert checked_trials({"rolling_dough": 3}, "rolling_dough") == 3
+    with pytest.raises(PtoolError, match="check_candidates has no value for task 'cutting"):
+        checked_candidates({}, "cutting_lasagna")
+    with pytest.raises(PtoolError, match="check_trials has no value .*1: trial 0 alone"):
+        checked_trials({"hammering_nail": 1}, "rolling_dough")
 
 
 def test_saved_checks_come_back_only_for_the_same_ptool_and_seed(tmp_path):

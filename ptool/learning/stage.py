@@ -112,33 +112,33 @@ def simulate_reusing(table: pd.DataFrame, task: str, done: list[pd.DataFrame],
     return result
 
 
+def task_setting(values: dict, task: str, name: str, hint: str):
+    """``task``'s value of the per-task setting ``learning.<name>`` in params.yaml (``values``:
+    task -> value), or `PtoolError` saying what to give (``hint``)."""
+    if task not in values:
+        raise PtoolError(f"learning.{name} has no value for task '{task}'; give one ({hint})")
+    return values[task]
+
+
 def gp_settings(gp: dict, floors: dict, task: str) -> dict:
     """One task's `TaskFunction` parameters: the shared ``gp`` settings with the task's
     length-scale floor (``floors``: task -> lowest length-scale, in standard deviations of each
     input) as the lower length-scale bound, so a task whose values cannot be memorised across
     tools learns a smoother function."""
-    if task not in floors:
-        raise PtoolError(f"learning.length_scale_floor has no floor for task '{task}'; give one "
-                         "(0.01 is the task function's own lower bound)")
-    return dict(gp) | {"length_scale_bounds": (float(floors[task]), 1e5)}
+    floor = task_setting(floors, task, "length_scale_floor",
+                         "0.01 is the task function's own lower bound")
+    return dict(gp) | {"length_scale_bounds": (float(floor), 1e5)}
 
 
 def checked_candidates(counts: dict, task: str) -> int:
-    """``task``'s number of best-ranked candidates to simulate (params.yaml's
-    ``learning.check_candidates``: task -> count), or `PtoolError`."""
-    if task not in counts:
-        raise PtoolError(f"learning.check_candidates has no count for task '{task}'; give one "
-                         "(0: rate by the task function's value, the paper's rule)")
-    return counts[task]
+    """``task``'s number of best-ranked candidates to simulate (``learning.check_candidates``)."""
+    return task_setting(counts, task, "check_candidates",
+                        "0: rate by the task function's value, the paper's rule")
 
 
 def checked_trials(counts: dict, task: str) -> int:
-    """``task``'s number of runs a chosen candidate is valued by (params.yaml's
-    ``learning.check_trials``: task -> count), or `PtoolError`."""
-    if task not in counts:
-        raise PtoolError(f"learning.check_trials has no count for task '{task}'; give one "
-                         "(1: trial 0 alone, the nominal placement)")
-    return counts[task]
+    """``task``'s number of runs a chosen candidate is valued by (``learning.check_trials``)."""
+    return task_setting(counts, task, "check_trials", "1: trial 0 alone, the nominal placement")
 
 
 def fit_task_function(table: pd.DataFrame, sim: pd.DataFrame, **gp_params) -> TaskFunction:
