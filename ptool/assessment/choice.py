@@ -89,6 +89,12 @@ def checked_count(k, least: int = 0, what: str = "candidates to check") -> int:
     return int(k)
 
 
+def trial_count(trials) -> int:
+    """``trials`` as the number of runs a chosen candidate is valued by (at least 1), or
+    `PtoolError`."""
+    return checked_count(trials, 1, "runs a chosen candidate is valued by")
+
+
 def checked_choice(table: pd.DataFrame, predicted, task: str, k: int, floor: float,
                    seed: int = 0, pool: Executor | None = None,
                    trials: int = 1) -> tuple[int, Check]:
@@ -97,13 +103,13 @@ def checked_choice(table: pd.DataFrame, predicted, task: str, k: int, floor: flo
     `check_many` of the first ``k`` (trial 0; a failed run: ``floor``; in ``pool``), `pick`,
     and the one picked checked over ``trials`` runs; the first with its predicted value and
     `UNCHECKED` when ``k = 0``."""
-    trials = checked_count(trials, 1, "runs a chosen candidate is valued by")
+    trials = trial_count(trials)
     if checked_count(k) == 0:
         return 0, Check(float(np.asarray(predicted)[0]), UNCHECKED)
     checks = check_many(table.iloc[:k], task, floor, seed, pool)
     best = pick(checks)
     if trials > 1:
-        checks = check_many(table.iloc[[best]], task, floor, seed, None, trials)
+        checks = check_many(table.iloc[[best]], task, floor, seed, pool, trials)
         return best, Check(float(checks["value"].iloc[0]), str(checks["reason"].iloc[0]))
     return best, Check(float(checks["value"].iloc[best]), str(checks["reason"].iloc[best]))
 
@@ -154,7 +160,7 @@ def chosen_values(scans: pd.DataFrame, gp: TaskFunction, task: str, k: int,
     top = top.join(checks)
     picked = [group.index[pick(group)] for _, group in top.groupby("cloud")]
     rows = top.loc[picked]
-    if checked_count(trials, 1, "runs a chosen candidate is valued by") > 1 and k:
+    if trial_count(trials) > 1 and k:
         again = cached_checks(scans.loc[picked], task, value_range[0], seed, workers,
                               {} if repeated is None else repeated, trials)
         rows = rows.assign(value=again.value.to_numpy(), reason=again.reason.to_numpy())
