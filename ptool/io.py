@@ -1,6 +1,7 @@
 """Read point clouds and meshes into one `Cloud` value.
 
-PLY (ASCII and binary, with the datasets' ``segm`` vertex property) is read with plyfile;
+PLY (ASCII and binary, with the datasets' ``segm`` vertex property) is read with plyfile, but
+for the datasets' plain ASCII files (`_ascii_ply`: one numpy parse per element, the same numbers);
 PCD and XYZ with Open3D's point-cloud reader; OBJ, STL and OFF with Open3D's mesh reader
 (their vertices become the points and their triangles the faces; `sample_surface` turns a
 mesh into an evenly sampled cloud when the vertices are too sparse).
@@ -98,25 +99,95 @@ def validated(cloud: Cloud, name: str) -> Cloud:
 
 def _read_ply(path: Path) -> Cloud:
     try:
-        with warnings.catch_warnings():  # plyfile's warnings on a bad file: our error says it
-            warnings.simplefilter("ignore")
-            ply = PlyData.read(str(path))
-        vertex = ply["vertex"]
-        names = vertex.data.dtype.names
+        vertex, faces = _ascii_ply(path) or _plyfile_ply(path)
+        names = vertex.dtype.names
         points = np.column_stack([vertex[c] for c in "xyz"]).astype(np.float64)
         normals = None
         if {"nx", "ny", "nz"} <= set(names):
             normals = np.column_stack([vertex[c] for c in ("nx", "ny", "nz")]).astype(np.float64)
         segments = _segment_ids(vertex["segm"], path) if "segm" in names else None
-        faces = None
-        if "face" in ply and ply["face"].count:
-            prop = ply["face"].data.dtype.names[0]
-            faces = _triangulate(ply["face"][prop])
     except PtoolError:
         raise
     except Exception as exc:  # plyfile raises many types for malformed or truncated files
         raise PtoolError(f"{path}: cannot read PLY ({exc}); the file may be truncated or corrupt") from exc
     return Cloud(points, normals, faces, segments)
+
+
+def _plyfile_ply(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
+    """(vertex table as a structured array, (k, 3) int64 triangles or None) read by plyfile."""
+    with warnings.catch_warnings():  # plyfile's warnings on a bad file: our error says it
+        warnings.simplefilter("ignore")
+        ply = PlyData.read(str(path))
+    faces = None
+    if "face" in ply and ply["face"].count:
+        prop = ply["face"].data.dtype.names[0]
+        faces = _triangulate(ply["face"][prop])
+    return ply["vertex"].data, faces
+
+
+_PLY_SCALARS = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2",
+                "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
+                "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4", "double": "f8",
+                "float64": "f8"}
+
+
+def _ascii_ply_header(header: str) -> list | None:
+    """[(element, count, [(property, dtype) or (property, "list")])] of an ASCII PLY header
+    (the text before ``end_header``), or None when it is not one."""
+    lines = [line.split() for line in header.split("\n")]
+    lines = [w for w in lines if w and w[0] not in ("comment", "obj_info")]
+    if not lines or lines[0] != ["ply"] or lines[1:2] != [["format", "ascii", "1.0"]]:
+        return None
+    elements = []
+    for words in lines[2:]:
+        if words[0] == "element" and len(words) == 3 and words[2].isdigit():
+            elements.append((words[1], int(words[2]), []))
+        elif words[0] == "property" and elements and len(words) == 3 and words[1] in _PLY_SCALARS:
+            elements[-1][2].append((words[2], _PLY_SCALARS[words[1]]))
+        elif (words[0] == "property" and elements and words[1:4] == ["list", "uchar", "int"]
+              and len(words) == 5):
+            elements[-1][2].append((words[4], "list"))
+        else:
+            return None
+    return elements
+
+
+def _ascii_ply(path: Path) -> tuple[np.ndarray, np.ndarray | None] | None:
+    """What `_plyfile_ply` returns, for an ASCII PLY file whose only elements are the vertices
+    (scalar properties) and, after them, triangles (one ``list uchar int`` property); None for
+    any other file, malformed ones included (plyfile reads them, or says what is wrong).
+
+    Each element's block is parsed by one `numpy.loadtxt`, fields as their declared types,
+    where plyfile parses line by line: the same arrays (tested on every dataset cloud),
+    several times faster."""
+    data = path.read_bytes()
+    end = data.find(b"end_header")
+    if end < 0:
+        return None
+    try:
+        elements = _ascii_ply_header(data[:end].decode("ascii"))
+        lines = data[data.index(b"\n", end) + 1:].decode("ascii").split("\n")
+    except (UnicodeDecodeError, ValueError):
+        return None
+    if not elements or elements[0][0] != "vertex" or len(elements) > 2:
+        return None
+    (_, n, props), faces = elements[0], None
+    if n == 0 or any(kind == "list" for _, kind in props) or len(lines) < n:
+        return None
+    try:
+        vertex = np.loadtxt(lines[:n], dtype=np.dtype(props), comments=None, ndmin=1)
+        if len(elements) == 2:
+            name, k, face_props = elements[1]
+            if name != "face" or [kind for _, kind in face_props] != ["list"] or len(lines) < n + k:
+                return None
+            rows = np.loadtxt(lines[n:n + k], dtype=np.int64, comments=None, ndmin=2)
+            if rows.shape != (k, 4) or (rows[:, 0] != 3).any() or \
+                    (np.abs(rows[:, 1:]) >= 2**31).any():
+                return None
+            faces = rows[:, 1:].copy() if k else None
+    except ValueError:  # a field that is not a number of its type, a short or long line
+        return None
+    return (vertex, faces) if len(vertex) == n else None
 
 
 def _segment_ids(values: np.ndarray, path: Path) -> np.ndarray:

@@ -9,7 +9,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from plyfile import PlyData, PlyElement
 
 from ptool import Cloud, PtoolError, load_cloud
-from ptool.io import sample_surface, save_ply
+from ptool.io import _ascii_ply, _plyfile_ply, sample_surface, save_ply
 
 RNG = np.random.default_rng(0)
 POINTS = RNG.normal(size=(50, 3))
@@ -37,6 +37,55 @@ def test_ply_round_trip_keeps_points_segments_faces(tmp_path, text):
     assert_array_equal(cloud.segments, SEGMENTS)
     assert_array_equal(cloud.faces, FACES)
     assert cloud.normals is None
+
+
+def write_dataset_ply(path, quads=False):
+    """An ASCII PLY laid out as the datasets' (segments, normals, colours, triangles)."""
+    names = [("x", "f4"), ("y", "f4"), ("z", "f4"), ("segm", "i4"), ("nx", "f4"), ("ny", "f4"),
+             ("nz", "f4"), ("red", "u1"), ("green", "u1"), ("blue", "u1")]
+    vertex = np.zeros(len(POINTS), dtype=names)
+    for k, c in enumerate("xyz"):
+        vertex[c] = POINTS[:, k] * 0.1234567
+        vertex["n" + c] = POINTS[:, (k + 1) % 3]
+    vertex["segm"], vertex["red"] = SEGMENTS, 255
+    faces = [[0, 1, 2, 3]] if quads else FACES
+    face = np.empty(len(faces), dtype=[("vertex_indices", "O")])
+    face["vertex_indices"] = [np.asarray(f, dtype="i4") for f in faces]
+    PlyData([PlyElement.describe(vertex, "vertex"), PlyElement.describe(face, "face")],
+            text=True).write(str(path))
+
+
+def test_ascii_ply_reads_what_plyfile_reads(tmp_path):
+    path = tmp_path / "tool.ply"
+    write_dataset_ply(path)
+    (vertex, faces), (expected_vertex, expected_faces) = _ascii_ply(path), _plyfile_ply(path)
+    assert vertex.dtype == expected_vertex.dtype
+    assert vertex.tobytes() == expected_vertex.tobytes()
+    assert faces.dtype == np.int64
+    assert_array_equal(faces, expected_faces)
+
+
+@pytest.mark.parametrize("edit", ["quads", "float segment", "short line", "long line",
+                                  "blank line", "missing rows", "binary"])
+def test_ascii_ply_leaves_other_files_to_plyfile(tmp_path, edit):
+    path = tmp_path / "tool.ply"
+    if edit == "binary":
+        write_ply(path, text=False)
+        assert _ascii_ply(path) is None
+        return
+    write_dataset_ply(path, quads=edit == "quads")
+    head, body = path.read_text().split("end_header\n")
+    lines = body.split("\n")
+    if edit == "float segment":
+        lines[0] = lines[0].replace(f" {SEGMENTS[0]} ", f" {SEGMENTS[0]}.5 ", 1)
+    elif edit in ("short line", "long line"):
+        lines[3] = lines[3].rsplit(" ", 1)[0] if edit == "short line" else lines[3] + " 7"
+    elif edit == "blank line":
+        lines.insert(5, "")
+    elif edit == "missing rows":
+        lines = lines[:10]
+    path.write_text(head + "end_header\n" + "\n".join(lines))
+    assert _ascii_ply(path) is None
 
 
 def test_save_ply_round_trip_with_normals(tmp_path):
