@@ -12,6 +12,7 @@ stages:
       - notebooks/01_datasets.ipynb
       - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - ptool/__init__.py
+      - ptool/cpu.py
       - ptool/data/__init__.py
       - ptool/data/datasets.py
       - ptool/data/labels.py
@@ -43,6 +44,7 @@ stages:
       - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - data/raw
       - ptool/__init__.py
+      - ptool/cpu.py
       - ptool/data/__init__.py
       - ptool/data/authors.py
       - ptool/data/labels.py
@@ -82,6 +84,7 @@ stages:
         - data/raw/toolweb/groundtruth_scooping_grains.csv
         - data/labels/toolweb_rolling_cutting_hand.csv
         - ptool/__init__.py
+        - ptool/cpu.py
         - ptool/data/__init__.py
         - ptool/data/labels.py
         - ptool/errors.py
@@ -119,6 +122,7 @@ stages:
       - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - data/raw
       - ptool/__init__.py
+      - ptool/cpu.py
       - ptool/data/__init__.py
       - ptool/data/kinect.py
       - ptool/data/labels.py
@@ -148,6 +152,7 @@ stages:
       - notebooks/05_augment.ipynb
       - data/ptools/toolweb.parquet
       - ptool/__init__.py
+      - ptool/cpu.py
       - ptool/errors.py
       - ptool/geometry/__init__.py
       - ptool/geometry/ptool.py
@@ -178,6 +183,7 @@ stages:
       - data/raw
       - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - ptool/__init__.py
+      - ptool/cpu.py
       - ptool/assessment/__init__.py
       - ptool/assessment/candidates.py
       - ptool/assessment/completion.py
@@ -217,6 +223,7 @@ stages:
         - data/augment/toolweb_augmented.parquet
         - data/candidates/toolweb.parquet   # the chain's thresholds
         - ptool/__init__.py
+        - ptool/cpu.py
         - ptool/assessment/__init__.py
         - ptool/assessment/choice.py
         - ptool/data/__init__.py
@@ -270,6 +277,7 @@ stages:
       - data/labels      # the extra ToolWeb labels (load_labels reads them)
       - data/candidates/toolweb.parquet   # the clean clouds' candidate counts, for comparison
       - ptool/__init__.py
+      - ptool/cpu.py
       - ptool/assessment/__init__.py
       - ptool/assessment/candidates.py
       - ptool/assessment/completion.py
@@ -321,6 +329,7 @@ stages:
       - data/candidates
       - data/kinect_candidates
       - ptool/__init__.py
+      - ptool/cpu.py
       - ptool/assessment
       - ptool/data/__init__.py
       - ptool/data/labels.py
@@ -405,6 +414,7 @@ stages:
       - data/candidates/toolweb.parquet   # load_scans reads both
       - models
       - ptool/__init__.py
+      - ptool/cpu.py
       - ptool/assessment
       - ptool/data/__init__.py
       - ptool/data/labels.py

@@ -6,12 +6,17 @@ in PyBullet), `ptool.learning` (calibration, augmentation, balancing, Gaussian-p
 functions), `ptool.assessment` (our method and ScW on a new cloud), `ptool.evaluation` (rating
 the test tools, Tables I-III), `ptool.data` (datasets, labels, test sets, ingesting web models),
 `ptool.reporting` (figures, the index page) and `ptool.pipeline` (the notebook runner), over a
-small core (`errors`, `tasks`, `io`, `paths`, `progress`, `sources`).
+small core (`cpu`, `errors`, `tasks`, `io`, `paths`, `progress`, `sources`).
 
 The public names below are imported on first use, so ``import ptool`` (or any one
-subpackage) does not load the rest of the package.
+subpackage) does not load the rest of the package. Importing ptool first pins numpy's and
+OpenBLAS's CPU kernels (`ptool.cpu`), so that x86-64 machines compute the same figures.
 """
 import importlib
+
+from ptool import cpu
+
+cpu.pin()
 
 _PUBLIC = {
     "PtoolError": "ptool.errors", "Cloud": "ptool.io", "load_cloud": "ptool.io",

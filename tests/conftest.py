@@ -5,6 +5,8 @@ from pathlib import Path
 
 import pytest
 
+import ptool  # noqa: F401  before anything loads numpy: pins its CPU kernels (ptool.cpu)
+
 ROOT = Path(__file__).resolve().parent.parent
 
 

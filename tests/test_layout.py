@@ -10,7 +10,7 @@ import ptool
 from ptool.sources import imported_modules, module_sources
 from test_stage_deps import ROOT
 
-CORE = {"errors", "tasks", "io", "paths", "progress", "sources"}
+CORE = {"cpu", "errors", "tasks", "io", "paths", "progress", "sources"}
 # subpackage -> what it may import (besides itself and the core)
 ALLOWED = {
     "geometry": set(),
@@ -63,7 +63,7 @@ def test_importing_geometry_loads_nothing_above_it():
             "print(sorted({m.split('.')[1] for m in sys.modules if m.startswith('ptool.')}))")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
                          check=True).stdout
-    assert set(eval(out)) <= {"geometry", "errors", "io"}, out
+    assert set(eval(out)) <= {"geometry", "cpu", "errors", "io"}, out
 
 
 @pytest.mark.parametrize("script", sorted(p.stem for p in (ROOT / "bench").glob("bench_*.py")))

@@ -1,0 +1,51 @@
+"""Pin numpy's and OpenBLAS's CPU kernels, so that x86-64 machines compute the same bits.
+
+numpy and OpenBLAS each pick SIMD kernels for the CPU they run on: numpy AVX-512 ones for
+exp, log, power and sums where the CPU has AVX-512, OpenBLAS SkylakeX ones on an AVX-512
+Intel and Haswell ones on AMD Zen. Kernels of different widths round differently, and the
+superquadric fits turn a last-bit difference into other p-tools (on an AVX-512 AMD EPYC, 1588
+p-tools instead of the committed run's 1589), so every figure after them moved. `pin` keeps
+both at the x86-64-v3 level (AVX2 and FMA: Intel from 2013, AMD from 2015) through the
+environment variables each library reads once, when it loads. ``import ptool`` runs it, so
+importing ptool before numpy pins the process, and every process it starts (notebook kernels,
+worker pools) inherits the pin. Values a user has set are kept; other CPUs (no AVX2, ARM) are
+left alone, and their figures may differ in the last decimals.
+"""
+import os
+import platform
+import sys
+import warnings
+from pathlib import Path
+
+# numpy's dispatch targets above x86-64-v3 (numpy 2.4), and OpenBLAS's AVX2 kernels.
+PINNED = {"NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR",
+          "OPENBLAS_CORETYPE": "Haswell"}
+CPUINFO = Path("/proc/cpuinfo")
+
+
+def has_avx2(cpuinfo: Path = CPUINFO) -> bool:
+    """Whether this x86-64 CPU has AVX2 and FMA (True where ``cpuinfo`` cannot be read)."""
+    try:
+        text = cpuinfo.read_text()
+    except OSError:
+        return True
+    flags = next((line.split(":", 1)[1].split() for line in text.splitlines()
+                  if line.startswith("flags")), [])
+    return {"avx2", "fma"} <= set(flags)
+
+
+def pin(environ=os.environ, machine: str | None = None, cpuinfo: Path = CPUINFO) -> None:
+    """Set `PINNED` in ``environ`` where unset, on an x86-64 CPU with AVX2.
+
+    Warns when numpy is already loaded without the pin, since it then keeps its own kernels.
+    """
+    if (machine or platform.machine()) not in ("x86_64", "AMD64") or not has_avx2(cpuinfo):
+        return
+    unset = [name for name in PINNED if name not in environ]
+    for name in unset:
+        environ[name] = PINNED[name]
+    if unset and "numpy" in sys.modules:
+        warnings.warn("numpy was imported before ptool, so its CPU kernels are not pinned and "
+                      "figures may differ from other machines' in the last decimals; import "
+                      f"ptool first or set {', '.join(f'{n}={PINNED[n]!r}' for n in unset)}",
+                      RuntimeWarning, stacklevel=2)

@@ -1,0 +1,57 @@
+"""The CPU-kernel pin: what it sets, when it stays out, and that numpy and OpenBLAS obey it."""
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from ptool import cpu
+
+
+def _cpuinfo(tmp_path, flags):
+    path = tmp_path / "cpuinfo"
+    path.write_text(f"processor\t: 0\nflags\t\t: {flags}\n")
+    return path
+
+
+def test_pin_sets_unset_variables_and_keeps_the_users(tmp_path):
+    environ = {"OPENBLAS_CORETYPE": "Zen"}
+    cpu.pin(environ, machine="x86_64", cpuinfo=_cpuinfo(tmp_path, "sse2 avx avx2 fma"))
+    assert environ == {"OPENBLAS_CORETYPE": "Zen",
+                       "NPY_DISABLE_CPU_FEATURES": cpu.PINNED["NPY_DISABLE_CPU_FEATURES"]}
+
+
+@pytest.mark.parametrize("machine, flags", [("aarch64", "avx2 fma"), ("x86_64", "sse2 avx"),
+                                            ("x86_64", "avx2")])
+def test_pin_leaves_other_cpus_alone(tmp_path, machine, flags):
+    environ = {}
+    cpu.pin(environ, machine=machine, cpuinfo=_cpuinfo(tmp_path, flags))
+    assert environ == {}
+
+
+def test_pin_warns_when_numpy_was_loaded_first(tmp_path):
+    import numpy  # noqa: F401  loaded already; the pin can no longer reach it
+    with pytest.warns(RuntimeWarning, match="import ptool first"):
+        cpu.pin({}, machine="x86_64", cpuinfo=_cpuinfo(tmp_path, "avx2 fma"))
+
+
+def test_unreadable_cpuinfo_counts_as_avx2(tmp_path):
+    assert cpu.has_avx2(tmp_path / "missing")
+
+
+@pytest.mark.skipif(not (os.uname().machine == "x86_64" and cpu.has_avx2()),
+                    reason="the pin applies to x86-64 CPUs with AVX2")
+def test_importing_ptool_first_pins_numpy_and_openblas():
+    code = ("import ptool, numpy, scipy.linalg, json\n"
+            "from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__\n"
+            "from threadpoolctl import threadpool_info\n"
+            "print(json.dumps({'numpy': [t for t in __cpu_dispatch__ if __cpu_features__[t]],\n"
+            "  'openblas': [i['architecture'] for i in threadpool_info()\n"
+            "               if i['internal_api'] == 'openblas']}))\n")
+    environ = {k: v for k, v in os.environ.items() if k not in cpu.PINNED}
+    out = subprocess.run([sys.executable, "-c", code], env=environ, capture_output=True,
+                         text=True, check=True).stdout
+    active = json.loads(out)
+    assert active["numpy"] == ["X86_V3"]  # no dispatch target above x86-64-v3 is used
+    assert active["openblas"] and set(active["openblas"]) == {"Haswell"}
