@@ -55,3 +55,13 @@ def test_importing_ptool_first_pins_numpy_and_openblas():
     active = json.loads(out)
     assert active["numpy"] == ["X86_V3"]  # no dispatch target above x86-64-v3 is used
     assert active["openblas"] and set(active["openblas"]) == {"Haswell"}
+
+
+@pytest.mark.skipif(not (os.uname().machine == "x86_64" and cpu.has_avx2()),
+                    reason="the pin applies to x86-64 CPUs with AVX2")
+def test_module_runs_a_command_pinned():
+    environ = {k: v for k, v in os.environ.items() if k not in cpu.PINNED}
+    out = subprocess.run([sys.executable, "-m", "ptool.cpu", sys.executable, "-c",
+                          "import os; print(os.environ['OPENBLAS_CORETYPE'])"],
+                         env=environ, capture_output=True, text=True, check=True).stdout
+    assert out.strip() == cpu.PINNED["OPENBLAS_CORETYPE"]
