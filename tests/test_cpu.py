@@ -15,6 +15,7 @@ def _cpuinfo(tmp_path, flags):
     return path
 
 
+@pytest.mark.filterwarnings("ignore:numpy was imported before ptool")  # numpy is loaded here
 def test_pin_sets_unset_variables_and_keeps_the_users(tmp_path):
     environ = {"OPENBLAS_CORETYPE": "Zen"}
     cpu.pin(environ, machine="x86_64", cpuinfo=_cpuinfo(tmp_path, "sse2 avx avx2 fma"))
