@@ -27,6 +27,16 @@ def _notebook(args: argparse.Namespace) -> None:
     print(html)
 
 
+def _pinned(args: argparse.Namespace) -> None:
+    """Replace this process by ``args.argv``, in the environment `import ptool` pinned."""
+    if not args.argv:
+        raise PtoolError("pinned needs a command to run, e.g. ptool pinned dask worker HOST")
+    try:
+        os.execvp(args.argv[0], args.argv)
+    except OSError as exc:
+        raise PtoolError(f"cannot run {args.argv[0]!r}: {exc.strerror}") from None
+
+
 MESH_SAMPLE_POINTS = 20_000
 
 
@@ -138,6 +148,10 @@ def build_parser() -> argparse.ArgumentParser:
     ing.add_argument("--params", default="params.yaml",
                      help="params file whose ingest.category_size_m gives the size ranges")
     ing.set_defaults(run=_ingest)
+    pin = commands.add_parser("pinned", help="run a command with numpy's and OpenBLAS's CPU "
+                              "kernels pinned (ptool/cpu.py), e.g. a Dask worker")
+    pin.add_argument("argv", nargs=argparse.REMAINDER, metavar="COMMAND ...")
+    pin.set_defaults(run=_pinned)
     return parser
 
 

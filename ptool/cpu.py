@@ -8,9 +8,9 @@ p-tools instead of the committed run's 1589), so every figure after them moved. 
 both at the x86-64-v3 level (AVX2 and FMA: Intel from 2013, AMD from 2015) through the
 environment variables each library reads once, when it loads. ``import ptool`` runs it, so
 importing ptool before numpy pins the process, and every process it starts (notebook kernels,
-worker pools) inherits the pin; ``python -m ptool.cpu COMMAND ...`` runs a command that loads
-numpy itself (a Dask worker) pinned. Values a user has set are kept (an empty one too);
-other CPUs (no AVX2, ARM) are left alone, and their figures may differ in the last decimals.
+worker pools) inherits the pin; ``ptool pinned COMMAND ...`` runs a command that loads numpy
+itself (a Dask worker) pinned. Values a user has set are kept (an empty one too);
+other CPUs (no AVX2, ARM) are left alone, and their figures may differ.
 """
 import os
 import platform
@@ -47,11 +47,7 @@ def pin(environ=os.environ, machine: str | None = None, cpuinfo: Path = CPUINFO)
         environ[name] = PINNED[name]
     if unset and "numpy" in sys.modules:
         warnings.warn("numpy was imported before ptool, so its CPU kernels are not pinned and "
-                      "figures may differ from other machines' in the last decimals; import "
+                      "figures may differ from other machines'; import "
                       f"ptool first or set {', '.join(f'{n}={PINNED[n]!r}' for n in unset)}",
                       RuntimeWarning, stacklevel=2)
 
-
-if __name__ == "__main__":  # python -m ptool.cpu COMMAND ...: run COMMAND pinned
-    pin()
-    os.execvp(sys.argv[1], sys.argv[1:])

@@ -58,11 +58,20 @@ def test_importing_ptool_first_pins_numpy_and_openblas():
     assert active["openblas"] and set(active["openblas"]) == {"Haswell"}
 
 
+
 @pytest.mark.skipif(not (os.uname().machine == "x86_64" and cpu.has_avx2()),
                     reason="the pin applies to x86-64 CPUs with AVX2")
-def test_module_runs_a_command_pinned():
+def test_ptool_pinned_runs_a_command_pinned(venv_bin):
     environ = {k: v for k, v in os.environ.items() if k not in cpu.PINNED}
-    out = subprocess.run([sys.executable, "-m", "ptool.cpu", sys.executable, "-c",
+    out = subprocess.run([str(venv_bin / "ptool"), "pinned", sys.executable, "-c",
                           "import os; print(os.environ['OPENBLAS_CORETYPE'])"],
                          env=environ, capture_output=True, text=True, check=True).stdout
     assert out.strip() == cpu.PINNED["OPENBLAS_CORETYPE"]
+
+
+@pytest.mark.parametrize("argv, message", [([], "needs a command"),
+                                           (["no-such-command-here"], "cannot run")])
+def test_ptool_pinned_refuses_what_it_cannot_run(venv_bin, argv, message):
+    result = subprocess.run([str(venv_bin / "ptool"), "pinned", *argv], capture_output=True,
+                            text=True)
+    assert result.returncode == 2 and message in result.stderr
