@@ -1,4 +1,6 @@
-"""The CPU-kernel pin: what it sets, when it stays out, and that numpy and OpenBLAS obey it."""
+"""The CPU-kernel pin: what it sets, when it stays out, that numpy and OpenBLAS obey it, and that
+fits come out bit for bit as in the committed run."""
+import gzip
 import json
 import os
 import subprocess
@@ -7,6 +9,10 @@ import sys
 import pytest
 
 from ptool import cpu
+from ptool.geometry.extraction import extract_ptools
+from ptool.io import load_cloud
+
+ON_X86_V3 = os.uname().machine == "x86_64" and cpu.has_avx2()
 
 
 def _cpuinfo(tmp_path, flags):
@@ -41,8 +47,7 @@ def test_unreadable_cpuinfo_counts_as_avx2(tmp_path):
     assert cpu.has_avx2(tmp_path / "missing")
 
 
-@pytest.mark.skipif(not (os.uname().machine == "x86_64" and cpu.has_avx2()),
-                    reason="the pin applies to x86-64 CPUs with AVX2")
+@pytest.mark.skipif(not ON_X86_V3, reason="the pin applies to x86-64 CPUs with AVX2")
 def test_importing_ptool_first_pins_numpy_and_openblas():
     code = ("import ptool, numpy, scipy.linalg, json\n"
             "from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__\n"
@@ -59,8 +64,7 @@ def test_importing_ptool_first_pins_numpy_and_openblas():
 
 
 
-@pytest.mark.skipif(not (os.uname().machine == "x86_64" and cpu.has_avx2()),
-                    reason="the pin applies to x86-64 CPUs with AVX2")
+@pytest.mark.skipif(not ON_X86_V3, reason="the pin applies to x86-64 CPUs with AVX2")
 def test_ptool_pinned_runs_a_command_pinned(venv_bin):
     environ = {k: v for k, v in os.environ.items() if k not in cpu.PINNED}
     out = subprocess.run([str(venv_bin / "ptool"), "pinned", sys.executable, "-c",
@@ -75,3 +79,15 @@ def test_ptool_pinned_refuses_what_it_cannot_run(venv_bin, argv, message):
     result = subprocess.run([str(venv_bin / "ptool"), "pinned", *argv], capture_output=True,
                             text=True)
     assert result.returncode == 2 and message in result.stderr
+
+
+@pytest.mark.skipif(not ON_X86_V3, reason="the pin applies to x86-64 CPUs with AVX2")
+@pytest.mark.parametrize("name", ["mug_1_3dwh", "chineseknife_2_3dwh"])
+def test_fits_are_the_committed_runs_bit_for_bit(mirror, repo_root, tmp_path, name):
+    """Unpinned on an AVX-512 AMD EPYC, both clouds' values differ from these (by up to 0.39)."""
+    committed = json.loads((repo_root / "tests" / "committed_fits.json").read_text())["clouds"][name]
+    path = tmp_path / f"{name}.ply"
+    path.write_bytes(gzip.decompress((mirror / "toolweb" / f"{name}.ply.gz").read_bytes()))
+    table = extract_ptools(load_cloud(path), mass_kg=committed["mass_kg"], seed=0, name=name).table
+    for column, values in committed["columns"].items():
+        assert table[column].tolist() == values, column
