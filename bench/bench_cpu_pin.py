@@ -118,9 +118,9 @@ def main(argv: list[str] | None = None) -> dict:
             results.setdefault(workload, {"size": size})[choice] = {
                 **rows[-1], "cpu_s": float(np.median(cpu)) if cpu else None, "cpu_s_runs": cpu}
         pinned = results[workload]["pinned"].get("sha256")
-        for choice in _choices():
-            results[workload][choice]["same_numbers_as_pinned"] = (
-                results[workload][choice].get("sha256") == pinned)
+        for choice, row in results[workload].items():
+            if choice != "size":
+                row["same_numbers_as_pinned"] = pinned is not None and row.get("sha256") == pinned
     report = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                           "cpu": _cpu_name(),
                           "load_average_at_start": os.getloadavg()},

@@ -29,12 +29,14 @@ def _notebook(args: argparse.Namespace) -> None:
 
 def _pinned(args: argparse.Namespace) -> None:
     """Replace this process by ``args.argv``, in the environment `import ptool` pinned."""
-    if not args.argv:
-        raise PtoolError("pinned needs a command to run, e.g. ptool pinned dask worker HOST")
+    argv = args.argv[1:] if args.argv[:1] == ["--"] else args.argv
+    if not argv or not argv[0]:
+        raise PtoolError("pinned needs a command to run, e.g. "
+                         "ptool pinned dask worker tcp://HOST:8786")
     try:
-        os.execvp(args.argv[0], args.argv)
+        os.execvp(argv[0], argv)
     except OSError as exc:
-        raise PtoolError(f"cannot run {args.argv[0]!r}: {exc.strerror}") from None
+        raise PtoolError(f"cannot run {argv[0]!r}: {exc.strerror}") from None
 
 
 MESH_SAMPLE_POINTS = 20_000

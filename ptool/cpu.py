@@ -1,16 +1,14 @@
-"""Pin numpy's and OpenBLAS's CPU kernels, so that x86-64 machines compute the same bits.
+"""Pin numpy's and OpenBLAS's CPU kernels, so that x86-64 machines use the same ones.
 
-numpy and OpenBLAS each pick SIMD kernels for the CPU they run on: numpy AVX-512 ones for
-exp, log, power and sums where the CPU has AVX-512, OpenBLAS SkylakeX ones on an AVX-512
-Intel and Haswell ones on AMD Zen. Kernels of different widths round differently, and the
-superquadric fits turn a last-bit difference into other p-tools (on an AVX-512 AMD EPYC, 1588
-p-tools instead of the committed run's 1589), so every figure after them moved. `pin` keeps
-both at the x86-64-v3 level (AVX2 and FMA: Intel from 2013, AMD from 2015) through the
-environment variables each library reads once, when it loads. ``import ptool`` runs it, so
-importing ptool before numpy pins the process, and every process it starts (notebook kernels,
-worker pools) inherits the pin; ``ptool pinned COMMAND ...`` runs a command that loads numpy
-itself (a Dask worker) pinned. Values a user has set are kept (an empty one too);
-other CPUs (no AVX2, ARM) are left alone, and their figures may differ.
+numpy and OpenBLAS each pick SIMD kernels for the CPU they run on (numpy's AVX-512 ones for
+exp, log and power where the CPU has AVX-512; OpenBLAS's SkylakeX ones on an AVX-512 CPU, Zen
+ones on an older AMD). Kernels of different widths round differently, and the superquadric fits
+turn a last-bit difference into other p-tools (`docs/results.md`, "The CPU pin"). `pin` keeps
+both at the x86-64-v3 level (AVX2 and FMA) through the environment variables each library reads
+once, when it loads. ``import ptool`` runs it, so importing ptool before numpy pins the process
+and every process it starts (notebook kernels, worker pools); ``ptool pinned COMMAND ...`` runs
+a command that loads numpy itself (a Dask worker) pinned. Values a user has set are kept (an
+empty one too); other CPUs (no AVX2, ARM, or one whose flags cannot be read) are left alone.
 """
 import os
 import platform
@@ -25,11 +23,11 @@ CPUINFO = Path("/proc/cpuinfo")
 
 
 def has_avx2(cpuinfo: Path = CPUINFO) -> bool:
-    """Whether this x86-64 CPU has AVX2 and FMA (True where ``cpuinfo`` cannot be read)."""
+    """Whether this x86-64 CPU has AVX2 and FMA (False where ``cpuinfo`` cannot be read)."""
     try:
         text = cpuinfo.read_text()
     except OSError:
-        return True
+        return False
     flags = next((line.split(":", 1)[1].split() for line in text.splitlines()
                   if line.startswith("flags")), [])
     return {"avx2", "fma"} <= set(flags)
@@ -40,7 +38,7 @@ def pin(environ=os.environ, machine: str | None = None, cpuinfo: Path = CPUINFO)
 
     Warns when numpy is already loaded without the pin, since it then keeps its own kernels.
     """
-    if (machine or platform.machine()) not in ("x86_64", "AMD64") or not has_avx2(cpuinfo):
+    if (machine or platform.machine()) != "x86_64" or not has_avx2(cpuinfo):
         return
     unset = [name for name in PINNED if name not in environ]
     for name in unset:
@@ -50,4 +48,3 @@ def pin(environ=os.environ, machine: str | None = None, cpuinfo: Path = CPUINFO)
                       "figures may differ from other machines'; import "
                       f"ptool first or set {', '.join(f'{n}={PINNED[n]!r}' for n in unset)}",
                       RuntimeWarning, stacklevel=2)
-

@@ -43,8 +43,16 @@ def test_pin_warns_when_numpy_was_loaded_first(tmp_path):
         cpu.pin({}, machine="x86_64", cpuinfo=_cpuinfo(tmp_path, "avx2 fma"))
 
 
-def test_unreadable_cpuinfo_counts_as_avx2(tmp_path):
-    assert cpu.has_avx2(tmp_path / "missing")
+def test_unreadable_cpuinfo_is_left_alone(tmp_path):
+    assert not cpu.has_avx2(tmp_path / "missing")
+
+
+@pytest.mark.skipif(os.uname().machine != "x86_64", reason="numpy's x86 dispatch targets")
+def test_pin_names_every_dispatch_target_above_x86_64_v3():
+    """numpy does not cascade a disabled target to those above it, so the list must be whole."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__
+
+    assert set(cpu.PINNED["NPY_DISABLE_CPU_FEATURES"].split()) == set(__cpu_dispatch__) - {"X86_V3"}
 
 
 @pytest.mark.skipif(not ON_X86_V3, reason="the pin applies to x86-64 CPUs with AVX2")
@@ -63,7 +71,6 @@ def test_importing_ptool_first_pins_numpy_and_openblas():
     assert active["openblas"] and set(active["openblas"]) == {"Haswell"}
 
 
-
 @pytest.mark.skipif(not ON_X86_V3, reason="the pin applies to x86-64 CPUs with AVX2")
 def test_ptool_pinned_runs_a_command_pinned(venv_bin):
     environ = {k: v for k, v in os.environ.items() if k not in cpu.PINNED}
@@ -73,7 +80,7 @@ def test_ptool_pinned_runs_a_command_pinned(venv_bin):
     assert out.strip() == cpu.PINNED["OPENBLAS_CORETYPE"]
 
 
-@pytest.mark.parametrize("argv, message", [([], "needs a command"),
+@pytest.mark.parametrize("argv, message", [([], "needs a command"), (["--"], "needs a command"),
                                            (["no-such-command-here"], "cannot run")])
 def test_ptool_pinned_refuses_what_it_cannot_run(venv_bin, argv, message):
     result = subprocess.run([str(venv_bin / "ptool"), "pinned", *argv], capture_output=True,
@@ -85,9 +92,12 @@ def test_ptool_pinned_refuses_what_it_cannot_run(venv_bin, argv, message):
 @pytest.mark.parametrize("name", ["mug_1_3dwh", "chineseknife_2_3dwh"])
 def test_fits_are_the_committed_runs_bit_for_bit(mirror, repo_root, tmp_path, name):
     """Unpinned on an AVX-512 AMD EPYC, both clouds' values differ from these (by up to 0.39)."""
-    committed = json.loads((repo_root / "tests" / "committed_fits.json").read_text())["clouds"][name]
+    fits = json.loads((repo_root / "tests" / "committed_fits.json").read_text())
+    committed = fits["clouds"][name]
     path = tmp_path / f"{name}.ply"
     path.write_bytes(gzip.decompress((mirror / "toolweb" / f"{name}.ply.gz").read_bytes()))
     table = extract_ptools(load_cloud(path), mass_kg=committed["mass_kg"], seed=0, name=name).table
     for column, values in committed["columns"].items():
-        assert table[column].tolist() == values, column
+        assert table[column].tolist() == values, (
+            f"{column}: the fits differ from the committed run's; if the code did not change, "
+            "the CPU's numpy or OpenBLAS kernels (or libm) do: docs/results.md, 'The CPU pin'")
