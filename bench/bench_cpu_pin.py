@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ptool.cpu import PINNED
+from ptool import cpu
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "reports" / "bench" / "cpu_pin.json"
@@ -38,15 +38,13 @@ SIZES = {"full": {"fit": 48, "gp": 2000}, "quick": {"fit": 8, "gp": 500}}
 def _choices() -> dict[str, dict[str, str]]:
     """Kernel choice -> the environment variables its child gets (beside the pin's)."""
     choices = {"pinned": {}, "numpy_own": {"NPY_DISABLE_CPU_FEATURES": ""}}
-    cpuinfo = Path("/proc/cpuinfo")
-    if cpuinfo.exists() and "avx512f" in cpuinfo.read_text():
+    if "avx512f" in cpu.flags():
         choices["openblas_skylakex"] = {"OPENBLAS_CORETYPE": "SkylakeX"}
     return choices
 
 
 def _cpu_name() -> str:
-    cpuinfo = Path("/proc/cpuinfo")
-    lines = cpuinfo.read_text().splitlines() if cpuinfo.exists() else []
+    lines = cpu.CPUINFO.read_text().splitlines() if cpu.CPUINFO.exists() else []
     return next((line.split(":", 1)[1].strip() for line in lines
                  if line.startswith("model name")), platform.machine())
 
@@ -72,25 +70,20 @@ def _gp(size: int) -> tuple[bytes, dict]:
 
 def _worker(workload: str, size: int) -> None:
     """Run one workload in this process; print CPU seconds and the results' digest (JSON)."""
-    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
-    from threadpoolctl import threadpool_info
-
     def cpu_s():
         usage = resource.getrusage(resource.RUSAGE_SELF)
         return usage.ru_utime + usage.ru_stime
 
     start = cpu_s()
     numbers, info = {"fit": _fit, "gp": _gp}[workload](size)
+    kernels = cpu.active_kernels()
     print(json.dumps({
         "cpu_s": round(cpu_s() - start, 2), "sha256": hashlib.sha256(numbers).hexdigest()[:16],
-        **info,
-        "numpy_kernels": [t for t in __cpu_dispatch__ if __cpu_features__[t]],
-        "openblas": sorted({i["architecture"] for i in threadpool_info()
-                            if i["internal_api"] == "openblas"})}))
+        **info, "numpy_kernels": kernels["numpy"], "openblas": kernels["openblas"]}))
 
 
 def _child(workload: str, size: int, extra: dict[str, str]) -> dict:
-    environ = {k: v for k, v in os.environ.items() if k not in PINNED} | extra
+    environ = {k: v for k, v in os.environ.items() if k not in cpu.PINNED} | extra
     proc = subprocess.run([sys.executable, "-m", "bench.bench_cpu_pin", "--worker", workload,
                            "--size", str(size)], cwd=ROOT, env=environ, capture_output=True,
                           text=True)
@@ -109,14 +102,15 @@ def main(argv: list[str] | None = None) -> dict:
         _worker(args.worker, args.size)
         return {}
     sizes, runs = SIZES["quick" if args.quick else "full"], 1 if args.quick else 3
-    results = {}
+    results, choices = {}, _choices()
     for workload, size in sizes.items():
-        for choice, extra in _choices().items():
+        for choice, extra in choices.items():
             rows = [_child(workload, size, extra) for _ in range(runs)]
             print(f"{workload} {choice}: {rows[-1]}", file=sys.stderr)
-            cpu = [r["cpu_s"] for r in rows if "cpu_s" in r]
+            seconds = [r["cpu_s"] for r in rows if "cpu_s" in r]
             results.setdefault(workload, {"size": size})[choice] = {
-                **rows[-1], "cpu_s": float(np.median(cpu)) if cpu else None, "cpu_s_runs": cpu}
+                **rows[-1], "cpu_s": float(np.median(seconds)) if seconds else None,
+                "cpu_s_runs": seconds}
         pinned = results[workload]["pinned"].get("sha256")
         for choice, row in results[workload].items():
             if choice != "size":
@@ -124,7 +118,7 @@ def main(argv: list[str] | None = None) -> dict:
     report = {"machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                           "cpu": _cpu_name(),
                           "load_average_at_start": os.getloadavg()},
-              "pin": PINNED, "runs": runs, "workloads": results}
+              "pin": cpu.PINNED, "runs": runs, "workloads": results}
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(report, indent=2) + "\n")
     return report

@@ -22,15 +22,30 @@ PINNED = {"NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR",
 CPUINFO = Path("/proc/cpuinfo")
 
 
-def has_avx2(cpuinfo: Path = CPUINFO) -> bool:
-    """Whether this x86-64 CPU has AVX2 and FMA (False where ``cpuinfo`` cannot be read)."""
+def flags(cpuinfo: Path = CPUINFO) -> set[str]:
+    """The CPU's feature flags (``avx2``, ``avx512f``, ...); empty where ``cpuinfo`` cannot be
+    read."""
     try:
         text = cpuinfo.read_text()
     except OSError:
-        return False
-    flags = next((line.split(":", 1)[1].split() for line in text.splitlines()
-                  if line.startswith("flags")), [])
-    return {"avx2", "fma"} <= set(flags)
+        return set()
+    return next((set(line.split(":", 1)[1].split()) for line in text.splitlines()
+                 if line.startswith("flags")), set())
+
+
+def has_avx2(cpuinfo: Path = CPUINFO) -> bool:
+    """Whether this x86-64 CPU has AVX2 and FMA (False where ``cpuinfo`` cannot be read)."""
+    return {"avx2", "fma"} <= flags(cpuinfo)
+
+
+def active_kernels() -> dict[str, list[str]]:
+    """The kernels this process uses: numpy's dispatch targets and OpenBLAS's core types."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    from threadpoolctl import threadpool_info
+
+    return {"numpy": [t for t in __cpu_dispatch__ if __cpu_features__[t]],
+            "openblas": sorted({i["architecture"] for i in threadpool_info()
+                                if i["internal_api"] == "openblas"})}
 
 
 def pin(environ=os.environ, machine: str | None = None, cpuinfo: Path = CPUINFO) -> None:
@@ -38,9 +53,9 @@ def pin(environ=os.environ, machine: str | None = None, cpuinfo: Path = CPUINFO)
 
     Warns when numpy is already loaded without the pin, since it then keeps its own kernels.
     """
-    if (machine or platform.machine()) != "x86_64" or not has_avx2(cpuinfo):
-        return
     unset = [name for name in PINNED if name not in environ]
+    if not unset or (machine or platform.machine()) != "x86_64" or not has_avx2(cpuinfo):
+        return  # a process started pinned reads no cpuinfo
     for name in unset:
         environ[name] = PINNED[name]
     if unset and "numpy" in sys.modules:

@@ -15,6 +15,10 @@ from ptool.io import load_cloud
 ON_X86_V3 = os.uname().machine == "x86_64" and cpu.has_avx2()
 
 
+def _unpinned_environ():
+    return {k: v for k, v in os.environ.items() if k not in cpu.PINNED}
+
+
 def _cpuinfo(tmp_path, flags):
     path = tmp_path / "cpuinfo"
     path.write_text(f"processor\t: 0\nflags\t\t: {flags}\n")
@@ -57,15 +61,9 @@ def test_pin_names_every_dispatch_target_above_x86_64_v3():
 
 @pytest.mark.skipif(not ON_X86_V3, reason="the pin applies to x86-64 CPUs with AVX2")
 def test_importing_ptool_first_pins_numpy_and_openblas():
-    code = ("import ptool, numpy, scipy.linalg, json\n"
-            "from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__\n"
-            "from threadpoolctl import threadpool_info\n"
-            "print(json.dumps({'numpy': [t for t in __cpu_dispatch__ if __cpu_features__[t]],\n"
-            "  'openblas': [i['architecture'] for i in threadpool_info()\n"
-            "               if i['internal_api'] == 'openblas']}))\n")
-    environ = {k: v for k, v in os.environ.items() if k not in cpu.PINNED}
-    out = subprocess.run([sys.executable, "-c", code], env=environ, capture_output=True,
-                         text=True, check=True).stdout
+    code = "import ptool, numpy, scipy.linalg, json; print(json.dumps(ptool.cpu.active_kernels()))"
+    out = subprocess.run([sys.executable, "-c", code], env=_unpinned_environ(),
+                         capture_output=True, text=True, check=True).stdout
     active = json.loads(out)
     assert active["numpy"] == ["X86_V3"]  # no dispatch target above x86-64-v3 is used
     assert active["openblas"] and set(active["openblas"]) == {"Haswell"}
@@ -73,10 +71,10 @@ def test_importing_ptool_first_pins_numpy_and_openblas():
 
 @pytest.mark.skipif(not ON_X86_V3, reason="the pin applies to x86-64 CPUs with AVX2")
 def test_ptool_pinned_runs_a_command_pinned(venv_bin):
-    environ = {k: v for k, v in os.environ.items() if k not in cpu.PINNED}
     out = subprocess.run([str(venv_bin / "ptool"), "pinned", sys.executable, "-c",
                           "import os; print(os.environ['OPENBLAS_CORETYPE'])"],
-                         env=environ, capture_output=True, text=True, check=True).stdout
+                         env=_unpinned_environ(), capture_output=True, text=True,
+                         check=True).stdout
     assert out.strip() == cpu.PINNED["OPENBLAS_CORETYPE"]
 
 
