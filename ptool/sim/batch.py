@@ -24,11 +24,13 @@ import os
 import resource
 import sys
 import warnings
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from ptool.cpu import active_kernels
 from ptool.errors import PtoolError
 from ptool.geometry.ptool import VECTOR_NAMES, PTool, validate_vector
 from ptool.geometry.superquadric import KINDS
@@ -106,6 +108,19 @@ def _run_rows(rows: list, task: str, trials: int, seed: int, on_invalid: str):
         recs.append(_record(label, task, values, reasons))
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return recs, peak, time.process_time() - cpu0
+
+
+def _run_rows_pinned(kernels: dict, rows: list, task: str, trials: int, seed: int,
+                     on_invalid: str):
+    """`_run_rows` on a Dask worker, refused (`PtoolError`) where the worker's CPU kernels
+    (`ptool.cpu.active_kernels`) are not ``kernels``, the driver's: its runs could differ."""
+    mine = active_kernels()
+    if mine != kernels:
+        raise PtoolError(f"a Dask worker's CPU kernels {mine} are not this machine's {kernels}, "
+                         "so its runs could differ from a local run's; start each worker with "
+                         "`ptool pinned dask worker ...` (README, 'Running the simulations on a "
+                         "Dask cluster')")
+    return _run_rows(rows, task, trials, seed, on_invalid)
 
 
 def _record(label, task, values, reasons) -> dict:
@@ -276,19 +291,20 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
 def _run_on_dask(todo, rows_of, task, trials, seed, on_invalid, scheduler, workers, finish):
     from distributed import Client, LocalCluster, as_completed
 
-    cluster = None
+    cluster, job = None, _run_rows
     if scheduler is None:
         with warnings.catch_warnings():  # e.g. "port in use": nothing for a report to show
             warnings.simplefilter("ignore")
             cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
                                    dashboard_address=":0", silence_logs=logging.ERROR)
             client = Client(cluster)
-    else:
+    else:  # workers started elsewhere: each chunk checks its worker's kernels first
         client = Client(scheduler)
+        job = partial(_run_rows_pinned, active_kernels())
     try:
         futs = {}
         for k in todo:
-            f = client.submit(_run_rows, rows_of(k), task, trials, seed, on_invalid,
+            f = client.submit(job, rows_of(k), task, trials, seed, on_invalid,
                               key=f"sim-{task}-{k}-{os.getpid()}", pure=False, retries=0)
             futs[f] = k
         for f in as_completed(list(futs)):
@@ -300,7 +316,7 @@ def _run_on_dask(todo, rows_of, task, trials, seed, on_invalid, scheduler, worke
             except Exception as exc:  # noqa: BLE001 - a worker died: run the rows one by one
                 print(f"chunk {k}: {type(exc).__name__}; retrying its p-tools one by one",
                       file=sys.stderr)
-                recs, pk, cpu_s = _rows_one_by_one(client, rows_of(k), task, trials, seed,
+                recs, pk, cpu_s = _rows_one_by_one(client, job, rows_of(k), task, trials, seed,
                                                    on_invalid)
             finish(k, recs, pk, cpu_s)
     finally:
@@ -309,11 +325,11 @@ def _run_on_dask(todo, rows_of, task, trials, seed, on_invalid, scheduler, worke
             cluster.close()
 
 
-def _rows_one_by_one(client, rows, task, trials, seed, on_invalid):
+def _rows_one_by_one(client, job, rows, task, trials, seed, on_invalid):
     recs, peak, cpu = [], 0.0, 0.0
     for row in rows:
         try:
-            r, pk, cpu_s = client.submit(_run_rows, [row], task, trials, seed, on_invalid,
+            r, pk, cpu_s = client.submit(job, [row], task, trials, seed, on_invalid,
                                          pure=False, retries=0).result()
             recs += r
             peak, cpu = max(peak, pk), cpu + cpu_s
