@@ -96,7 +96,7 @@ def test_batch_survives_a_killed_worker(cluster, tmp_path):
 @pytest.mark.skipif(not has_avx2(), reason="the pin applies to x86-64 CPUs with AVX2")
 def test_a_worker_with_other_kernels_is_refused(other_kernels_cluster, tmp_path):
     address, _ = other_kernels_cluster
-    with pytest.raises(PtoolError, match="ptool pinned dask worker"):
+    with pytest.raises(PtoolError, match="Dask worker tcp:.*ptool pinned dask worker"):
         simulate_many(ptools(), TASK, trials=TRIALS, out_dir=tmp_path / "sim", chunk_size=CHUNK,
                       scheduler=address, progress=False)
     assert not list((tmp_path / "sim").glob("chunk_*.parquet")), "no chunk of other kernels kept"

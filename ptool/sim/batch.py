@@ -114,9 +114,12 @@ def _run_rows_pinned(kernels: dict, rows: list, task: str, trials: int, seed: in
                      on_invalid: str):
     """`_run_rows` on a Dask worker, refused (`PtoolError`) where the worker's CPU kernels
     (`ptool.cpu.active_kernels`) are not ``kernels``, the driver's: its runs could differ."""
+    from distributed import get_worker
+
     mine = active_kernels()
     if mine != kernels:
-        raise PtoolError(f"a Dask worker's CPU kernels {mine} are not this machine's {kernels}, "
+        raise PtoolError(f"Dask worker {get_worker().address}: its CPU kernels {mine} are not "
+                         f"this machine's {kernels}, "
                          "so its runs could differ from a local run's; start each worker with "
                          "`ptool pinned dask worker ...` (README, 'Running the simulations on a "
                          "Dask cluster')")
