@@ -18,6 +18,10 @@ such tables: the smallest k of at most `MAX_K` whose mean over the tables is wit
 
     python -m scripts.check_trials --choose reports/validation/trials_check_seed*.csv
 
+``--statistics`` adds, for every k of at least 2, two rules that rate a tool by a less extreme
+statistic of its k checked runs than their best (the pose is still the best run's): ``k=<k>
+2nd``, the second-best run, and ``k=<k> top3``, the mean of the best three (`STATISTICS`).
+
 ``--rows R.parquet`` also keeps every held-out tool's rating by every rule; ``--nested
 R.parquet`` then scores the choice itself: in each fold, k is chosen by that rule from the
 other folds' held-out tools and the fold is rated with it (`nested`).
@@ -44,6 +48,8 @@ ROOT = Path(__file__).resolve().parents[1]
 KS = (1, 2, 3, 5, 10, 20, None)           # None: every candidate
 MAX_K = 20                                # the most an assessment checks
 TOLERANCE = 0.002                         # Metric 1 a smaller k may give up
+STATISTICS = {"2nd": lambda best_first: best_first[min(1, len(best_first) - 1)],
+              "top3": lambda best_first: best_first[:3].mean()}
 
 
 def rule_name(k) -> str:
@@ -75,15 +81,22 @@ def checked_winner(order: pd.Index, runs: pd.Series, k) -> int:
     return runs[order[:k]].idxmax()
 
 
-def fold_values(gp, cands: pd.DataFrame, runs: pd.Series, task: str) -> dict[str, dict]:
-    """Each rule's value of every tool: rule -> tool -> value."""
+def fold_values(gp, cands: pd.DataFrame, runs: pd.Series, task: str,
+                statistics: bool = False) -> dict[str, dict]:
+    """Each rule's value of every tool: rule -> tool -> value (with ``statistics``, the
+    `STATISTICS` rules too)."""
     mean, orders = rankings(gp, cands)
     clipped = mean.clip(*score_range(task))
-    values = {rule_name(k): {} for k in (0, *KS)}
+    values = {}
     for tool, order in orders.items():
-        values[rule_name(0)][tool] = float(clipped[order[0]])
+        values.setdefault(rule_name(0), {})[tool] = float(clipped[order[0]])
         for k in KS:
-            values[rule_name(k)][tool] = float(runs[checked_winner(order, runs, k)])
+            values.setdefault(rule_name(k), {})[tool] = float(runs[checked_winner(order, runs, k)])
+            if statistics and (k is None or k >= 2):
+                best_first = np.sort(runs[order[:k]].to_numpy())[::-1]
+                for name, statistic in STATISTICS.items():
+                    values.setdefault(f"{rule_name(k)} {name}", {})[tool] = \
+                        float(statistic(best_first))
     return values
 
 
@@ -116,11 +129,12 @@ def rule_rows(task, fold, values: dict, labels: pd.Series, train, test, constant
     return pd.DataFrame(rows)
 
 
-def fold_rows(task, data, fold_of, fold, cands, runs, settings) -> pd.DataFrame:
+def fold_rows(task, data, fold_of, fold, cands, runs, settings,
+              statistics: bool = False) -> pd.DataFrame:
     """Every rule's rating of the held-out tools of one fold (one row per tool and rule)."""
     labels = data.labels.set_index("tool")["rating"]
     train, test, constant, gp = fold_task_function(task, data, labels, fold_of, fold, settings)
-    values = fold_values(gp, cands[cands.cloud.isin(labels.index)], runs, task)
+    values = fold_values(gp, cands[cands.cloud.isin(labels.index)], runs, task, statistics)
     return rule_rows(task, fold, values, labels, train, test, constant, settings["steps"])
 
 
@@ -173,6 +187,8 @@ def main():
                         "(default: params.yaml's validate.seed)")
     parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
     parser.add_argument("--threads", type=int, help="BLAS threads per fit")
+    parser.add_argument("--statistics", action="store_true",
+                        help="also rate by the second-best and the best three checked runs")
     args = parser.parse_args()
     if args.choose:
         print(chosen_k([pd.read_csv(f, index_col=0) for f in args.choose]))
@@ -201,7 +217,8 @@ def main():
         if args.threads:
             settings["gp"]["n_threads"] = args.threads
         for fold in range(p.folds):
-            rows.append(fold_rows(task, data, fold_of, fold, cands, runs, settings))
+            rows.append(fold_rows(task, data, fold_of, fold, cands, runs, settings,
+                                  args.statistics))
             print(task, fold, flush=True)
     rows = pd.concat(rows, ignore_index=True)
     if args.rows:

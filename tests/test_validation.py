@@ -443,3 +443,39 @@ def test_chosen_trials_pick_by_trial_0_among_the_best_ranked_and_average_the_run
                           "value_2": [5.0, 4.0]}, index=[11, 13])
     assert mean_of_runs(three, 1, 0.0).tolist() == [1.0, 2.0]
     assert mean_of_runs(three, 3, -1.0).tolist() == [3.0, 5.0 / 3]   # the failed run at -1
+
+
+def test_out_of_fold_thresholds_come_from_the_other_folds_values():
+    from scripts.out_of_fold_trials import out_of_fold_ratings
+    # every fold's values separate ratings 1 and 4 at 0.5, so the other folds' thresholds
+    # rate each fold's tools right; a tool without a value keeps the committed rating
+    held = pd.DataFrame([{"task": "t", "fold": f, "tool": f"x{f}{i}", "truth": truth,
+                          "value": value, "ours": 2}
+                         for f in range(3) for i, (truth, value) in
+                         enumerate(((1, 0.1 + f / 100), (4, 0.9 - f / 100)))])
+    held.loc[5, "value"] = float("nan")
+    rated = out_of_fold_ratings(held, steps=20)
+    assert rated.out_of_fold.tolist() == [1, 4, 1, 4, 1, 2]
+    scans = held.assign(value=[0.9, 0.1, 0.9, 0.1, 0.9, 0.1])  # the scans rated the other way
+    assert out_of_fold_ratings(held, 20, scans).out_of_fold.tolist() == [4, 1, 4, 1, 4, 1]
+
+
+def test_check_statistics_rate_by_the_second_best_and_the_best_three_checked_runs():
+    from scripts.check_trials import fold_values
+
+    class Ranked:  # ranks a tool's candidates by their first input, highest first
+        def predict(self, X):
+            return X[:, 0]
+
+    cands = pd.DataFrame(np.zeros((4, len(VECTOR_NAMES))), columns=list(VECTOR_NAMES))
+    cands[VECTOR_NAMES[0]] = [4.0, 3.0, 2.0, 1.0]
+    cands["cloud"] = "a"
+    runs = pd.Series([0.2, 0.8, 0.5, 0.9])  # the 4th-ranked candidate does best
+    values = fold_values(Ranked(), cands, runs, "lifting_pancake", statistics=True)
+    assert values["k=3"]["a"] == 0.8 and values["k=all"]["a"] == 0.9
+    assert values["k=3 2nd"]["a"] == 0.5 and values["k=all 2nd"]["a"] == 0.8
+    assert values["k=3 top3"]["a"] == pytest.approx(0.5)
+    assert values["k=all top3"]["a"] == pytest.approx((0.9 + 0.8 + 0.5) / 3)
+    assert "k=1 2nd" not in values and "k=2 2nd" in values
+    assert set(fold_values(Ranked(), cands, runs, "lifting_pancake")) == {
+        "chain", "k=1", "k=2", "k=3", "k=5", "k=10", "k=20", "k=all"}
