@@ -479,3 +479,13 @@ def test_check_statistics_rate_by_the_second_best_and_the_best_three_checked_run
     assert "k=1 2nd" not in values and "k=2 2nd" in values
     assert set(fold_values(Ranked(), cands, runs, "lifting_pancake")) == {
         "chain", "k=1", "k=2", "k=3", "k=5", "k=10", "k=20", "k=all"}
+
+
+def test_longest_part_roundness_is_its_two_shorter_semi_axes_ratio():
+    from scripts.scan_cross_sections import AXES, longest_parts
+    cands = pd.DataFrame([["rollingpin_1_3dwh", 0.02, 0.2, 0.01],   # the longest part: 0.5
+                          ["rollingpin_1_3dwh", 0.05, 0.05, 0.05],
+                          ["mug_1_3dwh", 0.3, 0.1, 0.1]], columns=["cloud", *AXES])
+    table = longest_parts(cands, {"rollingpin"})
+    assert table.index.tolist() == ["rollingpin_1_3dwh"]
+    assert table.loc["rollingpin_1_3dwh"].tolist() == pytest.approx([0.2, 0.5])
