@@ -48,6 +48,8 @@ ROOT = Path(__file__).resolve().parents[1]
 KS = (1, 2, 3, 5, 10, 20, None)           # None: every candidate
 MAX_K = 20                                # the most an assessment checks
 TOLERANCE = 0.002                         # Metric 1 a smaller k may give up
+# A tool's checked runs, best first -> the value it is rated by: the second-best run (the best
+# where only one candidate was checked) and the mean of the best three (of all, where fewer).
 STATISTICS = {"2nd": lambda best_first: best_first[min(1, len(best_first) - 1)],
               "top3": lambda best_first: best_first[:3].mean()}
 
@@ -87,16 +89,17 @@ def fold_values(gp, cands: pd.DataFrame, runs: pd.Series, task: str,
     `STATISTICS` rules too)."""
     mean, orders = rankings(gp, cands)
     clipped = mean.clip(*score_range(task))
-    values = {}
+    summarised = [k for k in KS if statistics and (k is None or k >= 2)]
+    values = {rule: {} for rule in [rule_name(k) for k in (0, *KS)]
+              + [f"{rule_name(k)} {name}" for k in summarised for name in STATISTICS]}
     for tool, order in orders.items():
-        values.setdefault(rule_name(0), {})[tool] = float(clipped[order[0]])
+        values[rule_name(0)][tool] = float(clipped[order[0]])
         for k in KS:
-            values.setdefault(rule_name(k), {})[tool] = float(runs[checked_winner(order, runs, k)])
-            if statistics and (k is None or k >= 2):
-                best_first = np.sort(runs[order[:k]].to_numpy())[::-1]
-                for name, statistic in STATISTICS.items():
-                    values.setdefault(f"{rule_name(k)} {name}", {})[tool] = \
-                        float(statistic(best_first))
+            values[rule_name(k)][tool] = float(runs[checked_winner(order, runs, k)])
+        for k in summarised:
+            best_first = np.sort(runs[order[:k]].to_numpy())[::-1]
+            for name, statistic in STATISTICS.items():
+                values[f"{rule_name(k)} {name}"][tool] = float(statistic(best_first))
     return values
 
 

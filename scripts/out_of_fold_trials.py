@@ -15,7 +15,6 @@ validate stage reports them, for the committed rule (``ours``) and the trial (``
 import argparse
 from pathlib import Path
 
-import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
 import pandas as pd
 
 from ptool.learning.calibration import metric1, ratings_from_thresholds
@@ -52,9 +51,9 @@ def summary(rated: pd.DataFrame) -> pd.DataFrame:
             lambda g: pd.Series({m: metric1(g[m].astype(int), g.truth) for m in METHODS}))
 
     rows = {task: per_fold(g) for task, g in rated.groupby("task")} | {"pooled": per_fold(rated)}
-    return pd.DataFrame({name: {**f.mean().round(4).to_dict(),
-                                "folds_at_least": int((f.out_of_fold >= f.ours - 1e-12).sum())}
-                         for name, f in rows.items()}).T
+    table = pd.DataFrame({name: f.mean().round(4) for name, f in rows.items()}).T
+    table["folds_at_least"] = [int((f.out_of_fold >= f.ours - 1e-12).sum()) for f in rows.values()]
+    return table
 
 
 def main():

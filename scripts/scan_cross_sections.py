@@ -11,7 +11,6 @@ its two shorter ones (1: a round cross-section, as a rolling pin's or a bottle's
 import argparse
 from pathlib import Path
 
-import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
 import numpy as np
 import pandas as pd
 

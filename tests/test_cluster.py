@@ -26,8 +26,9 @@ def free_port() -> int:
 
 
 def start(venv_bin, repo_root, *args, env: dict | None = None) -> subprocess.Popen:
-    env = os.environ | {"PYTHONPATH": str(repo_root)} | (env or {})
-    return subprocess.Popen([str(venv_bin / "dask"), *args], env=env, cwd=repo_root,
+    """``dask *args`` in this process's environment, with ``env`` over it."""
+    return subprocess.Popen([str(venv_bin / "dask"), *args], cwd=repo_root,
+                            env=os.environ | {"PYTHONPATH": str(repo_root)} | (env or {}),
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
 
@@ -55,6 +56,7 @@ def run_cluster(venv_bin, repo_root, n_workers: int, worker_env: dict | None = N
 
 @pytest.fixture
 def cluster(venv_bin, repo_root):
+    """A scheduler and two workers, as the README starts them."""
     yield from run_cluster(venv_bin, repo_root, 2)
 
 

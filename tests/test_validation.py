@@ -446,18 +446,24 @@ def test_chosen_trials_pick_by_trial_0_among_the_best_ranked_and_average_the_run
 
 
 def test_out_of_fold_thresholds_come_from_the_other_folds_values():
-    from scripts.out_of_fold_trials import out_of_fold_ratings
-    # every fold's values separate ratings 1 and 4 at 0.5, so the other folds' thresholds
-    # rate each fold's tools right; a tool without a value keeps the committed rating
+    from scripts.out_of_fold_trials import out_of_fold_ratings, summary
+    # fold f's values sit on their own scale (a 1 at f + 0.1, a 4 at f + 0.9), so each fold's
+    # own thresholds would rate it right and the other folds' rate it wrong: fold 0 by cuts at
+    # 1.5, 1.5, 3.1 (both 1), fold 1 by 0.5, 0.5, 4.1 (both 3), fold 2 by 0.5, 0.5, 1.5; a tool
+    # without a value keeps its rating (2)
     held = pd.DataFrame([{"task": "t", "fold": f, "tool": f"x{f}{i}", "truth": truth,
-                          "value": value, "ours": 2}
-                         for f in range(3) for i, (truth, value) in
-                         enumerate(((1, 0.1 + f / 100), (4, 0.9 - f / 100)))])
+                          "value": f + value, "ours": 2}
+                         for f in range(3) for i, (truth, value) in enumerate(((1, 0.1), (4, 0.9)))])
     held.loc[5, "value"] = float("nan")
-    rated = out_of_fold_ratings(held, steps=20)
-    assert rated.out_of_fold.tolist() == [1, 4, 1, 4, 1, 2]
-    scans = held.assign(value=[0.9, 0.1, 0.9, 0.1, 0.9, 0.1])  # the scans rated the other way
-    assert out_of_fold_ratings(held, 20, scans).out_of_fold.tolist() == [4, 1, 4, 1, 4, 1]
+    rated = out_of_fold_ratings(held, steps=50)
+    assert rated.out_of_fold.tolist() == [1, 1, 3, 3, 4, 2]
+    table = summary(rated)
+    assert table.loc["pooled", "ours"] == pytest.approx((8 / 9 + 5 / 9) / 2, abs=1e-4)
+    assert table.loc["pooled", "out_of_fold"] == pytest.approx(
+        np.mean([1 / 2, (5 / 9 + 8 / 9) / 2, 5 / 18]), abs=1e-4)
+    assert table.loc["pooled", "folds_at_least"] == 1 and table["folds_at_least"].dtype.kind == "i"
+    scans = held.assign(value=[0.9, 0.1, 1.9, 1.1, 2.9, 2.1])  # the scans rated the other way
+    assert out_of_fold_ratings(held, 50, scans).out_of_fold.tolist() != rated.out_of_fold.tolist()
 
 
 def test_check_statistics_rate_by_the_second_best_and_the_best_three_checked_runs():

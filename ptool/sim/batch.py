@@ -13,7 +13,8 @@ Every p-tool of a batch uses the same ``seed`` (trial t seeded from (seed, t)), 
 its worker, and p-tools are compared under common random numbers.
 
 A failed or crashing run (exception, NaN, explosion, even a worker process dying) is recorded as
-failed with its reason; it never stops the batch.
+failed with its reason; it never stops the batch. What stops it is a worker of an existing
+cluster whose CPU kernels are not the driver's (`ptool.cpu`): its runs could differ.
 """
 from __future__ import annotations
 
@@ -110,19 +111,24 @@ def _run_rows(rows: list, task: str, trials: int, seed: int, on_invalid: str):
     return recs, peak, time.process_time() - cpu0
 
 
-def _run_rows_pinned(kernels: dict, rows: list, task: str, trials: int, seed: int,
-                     on_invalid: str):
+def _run_rows_checked(kernels: dict, rows: list, task: str, trials: int, seed: int,
+                      on_invalid: str):
     """`_run_rows` on a Dask worker, refused (`PtoolError`) where the worker's CPU kernels
-    (`ptool.cpu.active_kernels`) are not ``kernels``, the driver's: its runs could differ."""
+    (`ptool.cpu.active_kernels`) are not ``kernels``, the driver's, or cannot be read: its runs
+    could differ from the driver's."""
     from distributed import get_worker
 
-    mine = active_kernels()
+    try:
+        mine = active_kernels()
+    except Exception as exc:  # noqa: BLE001 - a worker that cannot say is not trusted
+        raise PtoolError(f"Dask worker {get_worker().address}: cannot read its CPU kernels "
+                         f"({type(exc).__name__}: {exc})") from None
     if mine != kernels:
         raise PtoolError(f"Dask worker {get_worker().address}: its CPU kernels {mine} are not "
-                         f"this machine's {kernels}, "
-                         "so its runs could differ from a local run's; start each worker with "
-                         "`ptool pinned dask worker ...` (README, 'Running the simulations on a "
-                         "Dask cluster')")
+                         f"the driver's {kernels}, so its runs could differ from the driver's. "
+                         "Start each worker with `ptool pinned dask worker ...` on an x86-64 CPU "
+                         "with AVX2 and the same environment.lock, and import ptool before numpy "
+                         "in the driver (README, 'Running the simulations on a Dask cluster')")
     return _run_rows(rows, task, trials, seed, on_invalid)
 
 
@@ -192,7 +198,8 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     chunk_size : p-tools per chunk (the unit of work, writing and resuming).
     scheduler : None -> a local cluster of ``workers`` single-threaded processes;
         "tcp://host:port" -> that existing cluster (results are written by this process, so
-        workers need no shared disk); "sync" -> in this process, without Dask (debugging).
+        workers need no shared disk; a worker whose CPU kernels are not this process's is
+        refused, PtoolError); "sync" -> in this process, without Dask (debugging).
     workers : processes of the local cluster.
     progress : tqdm bar on the terminal's stderr.
     seed : base seed.
@@ -303,7 +310,7 @@ def _run_on_dask(todo, rows_of, task, trials, seed, on_invalid, scheduler, worke
             client = Client(cluster)
     else:  # workers started elsewhere: each chunk checks its worker's kernels first
         client = Client(scheduler)
-        job = partial(_run_rows_pinned, active_kernels())
+        job = partial(_run_rows_checked, active_kernels())
     try:
         futs = {}
         for k in todo:
