@@ -495,3 +495,10 @@ def test_longest_part_roundness_is_its_two_shorter_semi_axes_ratio():
     table = longest_parts(cands, {"rollingpin"})
     assert table.index.tolist() == ["rollingpin_1_3dwh"]
     assert table.loc["rollingpin_1_3dwh"].tolist() == pytest.approx([0.2, 0.5])
+
+
+def test_rounding_sets_the_two_shorter_semi_axes_to_the_longer_of_them():
+    from scripts.scan_cross_sections import AXES, rounded
+    parts = pd.DataFrame([[0.02, 0.2, 0.012], [0.1, 0.03, 0.05]], columns=AXES)
+    assert rounded(parts)[AXES].to_numpy().tolist() == [[0.02, 0.2, 0.02], [0.1, 0.05, 0.05]]
+    assert parts.loc[0, "action_a3_m"] == 0.012  # the input is left as it was
