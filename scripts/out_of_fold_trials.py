@@ -33,7 +33,7 @@ def out_of_fold_ratings(held: pd.DataFrame, steps: int, scans: pd.DataFrame | No
     rated through those thresholds instead). A tool without a value keeps its ``ours``."""
     rated = (held if scans is None else scans).copy()
     rated["out_of_fold"] = rated["ours"].astype(float)
-    for (task, fold), group in held.groupby(["task", "fold"]):
+    for (task, fold), _ in held.groupby(["task", "fold"]):
         train = held[(held.task == task) & (held.fold != fold) & held.value.notna()]
         cal, _ = chain_calibration(train.set_index("tool")["value"],
                                    train[["tool"]].assign(rating=train.truth.to_numpy()), steps)

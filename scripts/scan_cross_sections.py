@@ -44,14 +44,17 @@ def longest_parts(candidates: pd.DataFrame, categories: set[str]) -> pd.DataFram
     return pd.DataFrame.from_dict(rows, orient="index")
 
 
+def rounded_axes(axes: np.ndarray) -> np.ndarray:
+    """(n, 3) semi-axes with each row's shortest set to its middle one: a round section."""
+    axes = np.array(axes, dtype=np.float64)
+    order, rows = np.argsort(axes, axis=1, kind="stable"), np.arange(len(axes))
+    axes[rows, order[:, 0]] = axes[rows, order[:, 1]]
+    return axes
+
+
 def rounded(parts: pd.DataFrame) -> pd.DataFrame:
     """``parts`` (p-tools) with each action part's two shorter semi-axes set to the longer."""
-    axes = parts[AXES].to_numpy(dtype=np.float64).copy()
-    longest = np.argmax(axes, axis=1)
-    for row, long_axis in zip(axes, longest):
-        others = [j for j in range(3) if j != long_axis]
-        row[others] = row[others].max()
-    return parts.assign(**dict(zip(AXES, axes.T)))
+    return parts.assign(**dict(zip(AXES, rounded_axes(parts[AXES].to_numpy()).T)))
 
 
 def rounded_rolling(candidates: pd.DataFrame, checks_path: Path, categories: set[str],

@@ -20,6 +20,8 @@ import numpy as np
 
 import ptool.geometry.fitting as fitting
 
+from scripts.scan_cross_sections import rounded_axes
+
 sys.path.insert(0, str(Path(__file__).parent))
 from view_fit_error import fit_error_seen  # noqa: E402
 
@@ -42,13 +44,7 @@ def round_starts(points: np.ndarray, kind: str) -> list:
     starts = ORIGINAL[0](points, kind)
     if kind != "superquadric":
         return starts
-    extra = []
-    for start in starts:
-        scale = np.array(start.scale, dtype=np.float64)
-        shortest, middle = np.argsort(scale)[:2]
-        scale[shortest] = scale[middle]
-        extra.append(replace(start, scale=scale))
-    return starts + extra
+    return starts + [replace(start, scale=rounded_axes(start.scale[None])[0]) for start in starts]
 
 
 def roundness(points: np.ndarray) -> float:

@@ -22,7 +22,7 @@ import ptool.geometry.extraction as extraction
 import ptool.geometry.fitting as fitting
 from ptool.assessment.choice import check_many
 from ptool.evaluation.scans import assess_clouds
-from ptool.geometry.superquadric import inside_outside, sample_superquadric
+from ptool.geometry.superquadric import sample_superquadric
 from scripts.scan_cross_sections import AXES, longest_parts
 
 CATEGORIES = {"rollingpin", "bottle"}
@@ -37,10 +37,9 @@ def fit_error_seen(sq, points, seed=0):
     if sq.kind != "superquadric":
         return original(sq, points, seed)
     surface = sample_superquadric(sq, len(points), seed)
-    h = 1e-5
-    grad = np.stack([(inside_outside(sq, surface + h * e) - inside_outside(sq, surface - h * e))
-                     / (2 * h) for e in np.eye(3)], axis=1)
-    seen = ~((grad @ VIEW) < 0)          # NaN gradients count as seen
+    # the residual's gradient with respect to the part's centre is minus the outward normal's
+    centre_gradient = fitting._model(fitting._pack(sq), surface, sq.rotation, sq.kind)[1]
+    seen = ~((centre_gradient @ VIEW) > 0)          # NaN gradients count as seen
     to_surface = cKDTree(surface).query(points)[0]
     to_cloud = cKDTree(points).query(surface[seen])[0] if seen.any() else np.zeros(1)
     if max(to_surface.max(), to_cloud.max()) > fitting.MAX_FIT_DISTANCE_M:
