@@ -58,46 +58,59 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
     return table.unstack("task").round(4)
 
 
-def main():
-    parser = trial_parser(__doc__)
-    parser.add_argument("--work-dir", type=Path, required=True,
-                        help="folder that keeps the completed candidates and their checks")
-    args = parser.parse_args()
-    inputs = fold_inputs()
+def rate_tables(inputs, tables: dict, work_dir: Path, tasks,
+                calibrate_on: str = "web") -> pd.DataFrame:
+    """Every held-out rating of the validate stage's folds (its task functions, checks and
+    seeds; the chain's thresholds calibrated on the ``calibrate_on`` kind's training tools)
+    from each kind's candidate table in ``tables``; checks not run by the stage are run and
+    kept in ``work_dir``/checks."""
     p, learning = inputs.p, inputs.learning
-    masses = inputs.labels.groupby("tool").mass_kg.first()
-    tables = {"web": load_scans(ROOT / p.candidates_dir)[0],
-              "kinect": load_scans(ROOT / p.kinect_candidates_dir)[0],
-              "completed": completed_scans(args.work_dir, ROOT / p.kinect_candidates_dir / "clouds",
-                                           masses, p.seed, p.workers)}
     settings = {"threshold_steps": learning.threshold_steps, "fit_size": learning.fit_size,
                 "seed": p.seed, "scw_ideal_tools": p.scw_ideal_tools, "scw_nu": p.scw_nu,
                 "workers": p.workers}
-    (args.work_dir / "checks").mkdir(parents=True, exist_ok=True)
+    (work_dir / "checks").mkdir(parents=True, exist_ok=True)
     rows = []
-    for task in args.tasks or p.tasks:
+    for task in tasks or p.tasks:
         data = task_data(task, inputs.ptools, inputs.augmented, inputs.labels, ROOT / p.sim_dir,
                          ROOT / p.learning_dir)
         settings["gp"] = gp_settings(learning.gp, learning.length_scale_floor, task)
         settings["check_candidates"] = checked_candidates(learning.check_candidates, task)
         settings["check_trials"] = checked_trials(learning.check_trials, task)
-        files = {kind: args.work_dir / "checks" / f"{task}_{kind}.parquet" for kind in tables}
+        files = {kind: work_dir / "checks" / f"{task}_{kind}.parquet" for kind in tables}
         sets = {kind: ScanSet(table, {}, load_checks(files[kind], table, p.seed)
                               | inputs.stage_checks(task, kind, table))
                 for kind, table in tables.items()}
         for fold in range(p.folds):
-            rated = rate_fold(task, data, inputs.fold_of, fold, sets, {}, settings, "web")
+            rated = rate_fold(task, data, inputs.fold_of, fold, sets, {}, settings, calibrate_on)
             rows += [frame.assign(kind=kind) for kind, frame in rated.items()]
             for kind, scan in sets.items():
                 save_checks(scan.checked, scan.table, p.seed, files[kind])
             print(task, fold, {kind: len(scan.checked) for kind, scan in sets.items()}, flush=True)
-    rows = pd.concat(rows, ignore_index=True)
+    return pd.concat(rows, ignore_index=True)
+
+
+def write_summary(rows: pd.DataFrame, args) -> None:
+    """Write ``rows`` to ``args.out``, print their `summary` and write it to ``args.summary``."""
     rows.to_parquet(args.out)
     table = summary(rows)
     if args.summary:
         table.to_csv(args.summary)
     print(table.to_string())
 
+
+def main():
+    parser = trial_parser(__doc__)
+    parser.add_argument("--work-dir", type=Path, required=True,
+                        help="folder that keeps the completed candidates and their checks")
+    args = parser.parse_args()
+    inputs = fold_inputs()
+    p = inputs.p
+    masses = inputs.labels.groupby("tool").mass_kg.first()
+    tables = {"web": load_scans(ROOT / p.candidates_dir)[0],
+              "kinect": load_scans(ROOT / p.kinect_candidates_dir)[0],
+              "completed": completed_scans(args.work_dir, ROOT / p.kinect_candidates_dir / "clouds",
+                                           masses, p.seed, p.workers)}
+    write_summary(rate_tables(inputs, tables, args.work_dir, args.tasks), args)
 
 if __name__ == "__main__":
     main()

@@ -502,3 +502,19 @@ def test_rounding_sets_the_two_shorter_semi_axes_to_the_longer_of_them():
     parts = pd.DataFrame([[0.02, 0.2, 0.012], [0.1, 0.03, 0.05]], columns=AXES)
     assert rounded(parts)[AXES].to_numpy().tolist() == [[0.02, 0.2, 0.02], [0.1, 0.05, 0.05]]
     assert parts.loc[0, "action_a3_m"] == 0.012  # the input is left as it was
+
+
+def test_selection_trials_reuse_a_stage_run_for_the_same_ptool_at_another_row(tmp_path):
+    from ptool.learning.stage import save_checks
+    from scripts.selection_trials import checks_by_key
+    vectors = np.random.default_rng(0).uniform(VECTOR_LOWER, VECTOR_UPPER, (3, len(VECTOR_NAMES)))
+    stage = pd.DataFrame(vectors[:2], columns=list(VECTOR_NAMES)).assign(
+        grasp_kind="superquadric", action_kind="superquadric")
+    save_checks({0: (1.5, ""), 1: (0.0, "timeout")}, stage, 0, tmp_path / "stage.parquet")
+    new = stage.iloc[[1]].copy()
+    new = pd.concat([pd.DataFrame(vectors[2:], columns=list(VECTOR_NAMES)).assign(
+        grasp_kind="superquadric", action_kind="superquadric"), new], ignore_index=True)
+    found = checks_by_key(tmp_path / "stage.parquet", new, 0)
+    assert found[["row", "value", "reason"]].values.tolist() == [[1, 0.0, "timeout"]]
+    assert checks_by_key(tmp_path / "stage.parquet", new, 1).empty        # another seed's runs
+    assert checks_by_key(tmp_path / "missing.parquet", new, 0).empty

@@ -3,11 +3,13 @@
 A synthetic body like a rolling pin's (radius 3 cm, 20 cm long, 3000 points, seeded): its top
 half (what a camera above it sees) or the whole of it, with Gaussian noise of 1, 2 and 3 mm per
 coordinate. Each is fitted as a superquadric and the fit's roundness printed (its shortest
-semi-axis over its middle one; 1 is round), by the fitting as it is (``as is``) and by three
+semi-axis over its middle one; 1 is round), by the fitting as it is (``as is``) and by four
 changes patched in: scale bounds up to 4 times the start's half-extents (``bounds x4``), extra
-starts whose two shorter half-extents are equal (``round starts``), and both of those with a
+starts whose two shorter half-extents are equal (``round starts``), both of those with a
 fit error that leaves out the surface facing away from the camera above
-(`view_fit_error.fit_error_seen`, ``round starts + seen``). Run from the repository root:
+(`view_fit_error.fit_error_seen`, ``round starts + seen``), and the fit nearest the points
+kept whatever its fit error (``nearest``: `fitting.SELECT_TOLERANCE` infinite, stop 43's
+`scripts.selection_trials`). Run from the repository root:
 
     PYTHONPATH=. python docs/trials/half_cylinder_fits.py
 """
@@ -26,7 +28,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from view_fit_error import fit_error_seen  # noqa: E402
 
 RADIUS_M, LENGTH_M, POINTS = 0.03, 0.2, 3000
-ORIGINAL = (fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error)
+ORIGINAL = (fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error,
+            fitting.SELECT_TOLERANCE)
 
 
 def cylinder(arc_rad: float, noise_m: float, seed: int = 0) -> np.ndarray:
@@ -54,17 +57,21 @@ def roundness(points: np.ndarray) -> float:
 
 
 def main():
+    guesses, bounds, error, tolerance = ORIGINAL
     variants = {"as is": ORIGINAL,
-                "bounds x4": (ORIGINAL[0], (0.3, 4.0), ORIGINAL[2]),
-                "round starts": (round_starts, ORIGINAL[1], ORIGINAL[2]),
-                "round starts + seen": (round_starts, ORIGINAL[1], fit_error_seen)}
+                "bounds x4": (guesses, (0.3, 4.0), error, tolerance),
+                "round starts": (round_starts, bounds, error, tolerance),
+                "round starts + seen": (round_starts, bounds, fit_error_seen, tolerance),
+                "nearest": (guesses, bounds, error, np.inf)}
     print("variant               seen  noise  roundness")
-    for name, (guesses, bounds, error) in variants.items():
-        fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error = guesses, bounds, error
+    for name, variant in variants.items():
+        (fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error,
+         fitting.SELECT_TOLERANCE) = variant
         for arc, seen in ((np.pi, "half"), (2 * np.pi, "whole")):
             for noise in (0.001, 0.002, 0.003):
                 print(f"{name:20s}  {seen:5s} {noise * 1000:3.0f} mm  {roundness(cylinder(arc, noise)):.2f}")
-    fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error = ORIGINAL
+    (fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error,
+     fitting.SELECT_TOLERANCE) = ORIGINAL
 
 
 if __name__ == "__main__":

@@ -3,12 +3,15 @@ from the camera (+z), on the simulated Kinect scans of ToolWeb's rolling pins an
 
 ToolWeb only. ``base`` assesses those scans as the kinect_candidates stage does (and checks
 that it reproduces the stage's candidates), ``seen`` with `fit_error` replaced in the fitting
-and extraction modules; each then runs every candidate once in the rolling world (trial 0)
+and extraction modules, ``nearest`` with each segment's fit nearest the points kept whatever
+its fit error (`fitting.SELECT_TOLERANCE` infinite; stop 43, `scripts.selection_trials`,
+not adopted either); each then runs every candidate once in the rolling world (trial 0)
 and prints each tool's best run and the roundness of its longest action part
 (`scripts.scan_cross_sections`). Run from the repository root after `dvc repro`:
 
     PYTHONPATH=. python docs/trials/view_fit_error.py base
     PYTHONPATH=. python docs/trials/view_fit_error.py seen
+    PYTHONPATH=. python docs/trials/view_fit_error.py nearest
 """
 import sys
 from concurrent.futures import ProcessPoolExecutor
@@ -53,6 +56,8 @@ def main():
     if mode == "seen":
         fitting.fit_error = fit_error_seen
         extraction.fit_error = fit_error_seen
+    elif mode == "nearest":
+        fitting.SELECT_TOLERANCE = np.inf
     old = pd.read_parquet("data/kinect_candidates/toolweb.parquet")
     tools = sorted(t for t in old.cloud.unique() if t.startswith(("rollingpin", "bottle")))
     mass = old.groupby("cloud").mass_kg.first()

@@ -1,0 +1,82 @@
+"""Trial of choosing a segment's fit by its distance to the points alone (validate stage's
+folds; ToolWeb only).
+
+`fit_superquadric` fits each segment from several starts and keeps, among the fits whose fit
+error is within `SELECT_TOLERANCE` of the lowest, the one nearest the points. The fit error
+also scores the fitted surface's distance to the points (1.5 per mm), so on a one-sided scan
+a round fit, whose underside no point sees, loses to a flat one that lies farther from the
+points. Here every labelled ToolWeb tool's clean cloud and simulated Kinect scan is assessed
+again with the nearest fit kept whatever its fit error (``SELECT_TOLERANCE`` infinite; the
+training p-tools are the stage's), and rated in the validate stage's folds (kinds
+``web_nearest``, ``kinect_nearest``; the chain's thresholds calibrated on ``web_nearest``, as
+the stage would calibrate on its clean clouds; `scripts.one_sided_trials.rate_tables`), to
+compare with the stage's ``summary.csv`` and ``summary_kinect.csv``. A candidate holding a
+p-tool the stage checked reuses its run.
+
+    python -m scripts.selection_trials --work-dir /tmp/nearest --out rows.parquet
+"""
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import ptool.geometry.fitting as fitting
+from ptool.evaluation.scans import assess_clouds, load_scans, save_scans
+from ptool.learning.stage import ptool_keys
+from scripts.one_sided_trials import rate_tables, write_summary
+from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
+
+
+def nearest_assessment(folder: Path, clouds: dict, seed: int, workers: int) -> pd.DataFrame:
+    """The candidate table of ``clouds`` (tool -> (path, mass kg)) with every segment's nearest
+    fit kept, assessed once and then read from ``folder``."""
+    if not (folder / "toolweb.parquet").is_file():
+        tolerance, fitting.SELECT_TOLERANCE = fitting.SELECT_TOLERANCE, np.inf
+        try:
+            save_scans(folder, *assess_clouds(clouds, seed, workers))
+        finally:
+            fitting.SELECT_TOLERANCE = tolerance
+    return load_scans(folder)[0]
+
+
+def checks_by_key(stage_file: Path, table: pd.DataFrame, seed: int) -> pd.DataFrame:
+    """The stage's checks in ``stage_file`` (of another table) as rows of ``table`` that hold
+    the same p-tool, in `scripts.one_sided_trials`' checks format."""
+    if not stage_file.is_file():
+        return pd.DataFrame(columns=["row", "key", "seed", "value", "reason"])
+    runs = pd.read_parquet(stage_file)
+    runs = runs[runs.seed == seed].drop_duplicates("key").set_index("key")
+    keys = ptool_keys(table)
+    found = keys[keys.isin(runs.index)]
+    return pd.DataFrame({"row": found.index.to_numpy(dtype=np.int64), "key": found.to_numpy(),
+                         "seed": seed, "value": runs.value.loc[found].to_numpy(),
+                         "reason": runs.reason.loc[found].to_numpy()})
+
+
+def main():
+    parser = trial_parser(__doc__)
+    parser.add_argument("--work-dir", type=Path, required=True,
+                        help="folder that keeps the new candidates and their checks")
+    args = parser.parse_args()
+    inputs = fold_inputs()
+    p = inputs.p
+    masses = inputs.labels.groupby("tool").mass_kg.first()
+    scans_dir = ROOT / p.kinect_candidates_dir / "clouds"
+    sources = {"web": {t: (ROOT / p.raw_dir / "toolweb" / f"{t}.ply", m) for t, m in masses.items()},
+               "kinect": {t: (scans_dir / f"{t}.ply", m) for t, m in masses.items()
+                          if (scans_dir / f"{t}.ply").is_file()}}
+    tables = {}
+    (args.work_dir / "checks").mkdir(parents=True, exist_ok=True)
+    for kind, clouds in sources.items():
+        table = nearest_assessment(args.work_dir / kind, clouds, p.seed, p.workers)
+        tables[f"{kind}_nearest"] = table
+        for task in args.tasks or p.tasks:
+            own = args.work_dir / "checks" / f"{task}_{kind}_nearest.parquet"
+            if not own.is_file():
+                stage = ROOT / p.checks_dir / f"{task}_{kind}.parquet"
+                checks_by_key(stage, table, p.seed).to_parquet(own)
+    write_summary(rate_tables(inputs, tables, args.work_dir, args.tasks, "web_nearest"), args)
+
+
+if __name__ == "__main__":
+    main()
