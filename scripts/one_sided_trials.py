@@ -99,10 +99,7 @@ def write_summary(rows: pd.DataFrame, args) -> None:
 
 
 def main():
-    parser = trial_parser(__doc__)
-    parser.add_argument("--work-dir", type=Path, required=True,
-                        help="folder that keeps the completed candidates and their checks")
-    args = parser.parse_args()
+    args = trial_parser(__doc__, "folder that keeps the completed candidates and their checks").parse_args()
     inputs = fold_inputs()
     p = inputs.p
     masses = inputs.labels.groupby("tool").mass_kg.first()

@@ -1,5 +1,6 @@
-"""Trial of choosing a segment's fit by its distance to the points alone (validate stage's
-folds; ToolWeb only).
+"""Trial of keeping each segment's fit nearest the points (the validate stage's folds).
+
+ToolWeb only, never a test set.
 
 `fit_superquadric` fits each segment from several starts and keeps, among the fits whose fit
 error is within `SELECT_TOLERANCE` of the lowest, the one nearest the points. The fit error
@@ -54,10 +55,7 @@ def checks_by_key(stage_file: Path, table: pd.DataFrame, seed: int) -> pd.DataFr
 
 
 def main():
-    parser = trial_parser(__doc__)
-    parser.add_argument("--work-dir", type=Path, required=True,
-                        help="folder that keeps the new candidates and their checks")
-    args = parser.parse_args()
+    args = trial_parser(__doc__, "folder that keeps the new candidates and their checks").parse_args()
     inputs = fold_inputs()
     p = inputs.p
     masses = inputs.labels.groupby("tool").mass_kg.first()

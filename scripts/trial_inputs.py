@@ -14,13 +14,16 @@ from ptool.pipeline.params import load_params
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def trial_parser(doc: str) -> argparse.ArgumentParser:
+def trial_parser(doc: str, work_dir: str = "") -> argparse.ArgumentParser:
     """A parser described by the first line of ``doc``, with the options every trial takes:
-    ``--out`` (every held-out rating), ``--summary`` (the printed table) and ``--tasks``."""
+    ``--out`` (every held-out rating), ``--summary`` (the printed table) and ``--tasks``;
+    and a required ``--work-dir`` described by ``work_dir`` when that is given."""
     parser = argparse.ArgumentParser(description=doc.split("\n")[0])
     parser.add_argument("--out", type=Path, required=True, help="every held-out rating")
     parser.add_argument("--summary", type=Path, help="also write the printed table (csv)")
     parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
+    if work_dir:
+        parser.add_argument("--work-dir", type=Path, required=True, help=work_dir)
     return parser
 
 
