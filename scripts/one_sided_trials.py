@@ -109,5 +109,6 @@ def main():
                                            masses, p.seed, p.workers)}
     write_summary(rate_tables(inputs, tables, args.work_dir, args.tasks), args)
 
+
 if __name__ == "__main__":
     main()

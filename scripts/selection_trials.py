@@ -7,8 +7,9 @@ error is within `SELECT_TOLERANCE` of the lowest, the one nearest the points. Th
 also scores the fitted surface's distance to the points (1.5 per mm), so on a one-sided scan
 a round fit, whose underside no point sees, loses to a flat one that lies farther from the
 points. Here every labelled ToolWeb tool's clean cloud and simulated Kinect scan is assessed
-again with the nearest fit kept whatever its fit error (``SELECT_TOLERANCE`` infinite; the
-training p-tools are the stage's), and rated in the validate stage's folds (kinds
+again with the nearest of its usable fits kept whatever its fit error (`NEAREST_TOLERANCE`
+for ``SELECT_TOLERANCE``; in every fit of the assessment, its segmentation's scoring
+included; the training p-tools are the stage's), and rated in the validate stage's folds (kinds
 ``web_nearest``, ``kinect_nearest``; the chain's thresholds calibrated on ``web_nearest``, as
 the stage would calibrate on its clean clouds; `scripts.one_sided_trials.rate_tables`), to
 compare with the stage's ``summary.csv`` and ``summary_kinect.csv``. A candidate holding a
@@ -27,12 +28,16 @@ from ptool.learning.stage import ptool_keys
 from scripts.one_sided_trials import rate_tables, write_summary
 from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
 
+# Every finite fit error is within this factor of the lowest (the largest is 1.5 ** 100, about
+# 4e17); an infinite one, a fit the fitting calls unusable, is not.
+NEAREST_TOLERANCE = 1e200
+
 
 def nearest_assessment(folder: Path, clouds: dict, seed: int, workers: int) -> pd.DataFrame:
     """The candidate table of ``clouds`` (tool -> (path, mass kg)) with every segment's nearest
-    fit kept, assessed once and then read from ``folder``."""
+    usable fit kept, assessed once and then read from ``folder``."""
     if not (folder / "toolweb.parquet").is_file():
-        tolerance, fitting.SELECT_TOLERANCE = fitting.SELECT_TOLERANCE, np.inf
+        tolerance, fitting.SELECT_TOLERANCE = fitting.SELECT_TOLERANCE, NEAREST_TOLERANCE
         try:
             save_scans(folder, *assess_clouds(clouds, seed, workers))
         finally:

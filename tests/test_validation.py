@@ -511,10 +511,10 @@ def test_selection_trials_reuse_a_stage_run_for_the_same_ptool_at_another_row(tm
     stage = pd.DataFrame(vectors[:2], columns=list(VECTOR_NAMES)).assign(
         grasp_kind="superquadric", action_kind="superquadric")
     save_checks({0: (1.5, ""), 1: (0.0, "timeout")}, stage, 0, tmp_path / "stage.parquet")
-    new = stage.iloc[[1]].copy()
-    new = pd.concat([pd.DataFrame(vectors[2:], columns=list(VECTOR_NAMES)).assign(
-        grasp_kind="superquadric", action_kind="superquadric"), new], ignore_index=True)
+    other = pd.DataFrame(vectors[2:], columns=list(VECTOR_NAMES)).assign(
+        grasp_kind="superquadric", action_kind="superquadric")
+    new = pd.concat([stage.iloc[[1]], other], ignore_index=True)   # row 1 now holds another
     found = checks_by_key(tmp_path / "stage.parquet", new, 0)
-    assert found[["row", "value", "reason"]].values.tolist() == [[1, 0.0, "timeout"]]
+    assert found[["row", "value", "reason"]].values.tolist() == [[0, 0.0, "timeout"]]
     assert checks_by_key(tmp_path / "stage.parquet", new, 1).empty        # another seed's runs
     assert checks_by_key(tmp_path / "missing.parquet", new, 0).empty

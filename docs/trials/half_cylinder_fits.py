@@ -7,9 +7,9 @@ semi-axis over its middle one; 1 is round), by the fitting as it is (``as is``) 
 changes patched in: scale bounds up to 4 times the start's half-extents (``bounds x4``), extra
 starts whose two shorter half-extents are equal (``round starts``), both of those with a
 fit error that leaves out the surface facing away from the camera above
-(`view_fit_error.fit_error_seen`, ``round starts + seen``), and the fit nearest the points
-kept whatever its fit error (``nearest``: `fitting.SELECT_TOLERANCE` infinite, stop 43's
-`scripts.selection_trials`). Run from the repository root:
+(`view_fit_error.fit_error_seen`, ``round starts + seen``), and the usable fit nearest the
+points kept whatever its fit error (``nearest``: stop 43's
+`scripts.selection_trials.NEAREST_TOLERANCE` for `fitting.SELECT_TOLERANCE`). Run from the repository root:
 
     PYTHONPATH=. python docs/trials/half_cylinder_fits.py
 """
@@ -23,6 +23,7 @@ import numpy as np
 import ptool.geometry.fitting as fitting
 
 from scripts.scan_cross_sections import rounded_axes
+from scripts.selection_trials import NEAREST_TOLERANCE
 
 sys.path.insert(0, str(Path(__file__).parent))
 from view_fit_error import fit_error_seen  # noqa: E402
@@ -62,7 +63,7 @@ def main():
                 "bounds x4": (guesses, (0.3, 4.0), error, tolerance),
                 "round starts": (round_starts, bounds, error, tolerance),
                 "round starts + seen": (round_starts, bounds, fit_error_seen, tolerance),
-                "nearest": (guesses, bounds, error, np.inf)}
+                "nearest": (guesses, bounds, error, NEAREST_TOLERANCE)}
     print("variant               seen  noise  roundness")
     for name, variant in variants.items():
         (fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error,

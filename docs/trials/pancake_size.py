@@ -5,12 +5,14 @@ The authors' pancake is about 9 cm across (spheres on rings of 2 and 4 cm); a re
 copies ``ptool`` and ``bench`` into a temporary folder (the repository's ``data`` linked in),
 sets the pancake's rings, spokes and mass in the copy's ``ptool/sim/lifting.py``, and runs the
 fidelity benchmark there on every ToolWeb p-tool (lifting, trial 0; Dask's workers import the
-copy): per-tool and per-category Spearman against ToolWeb's ratings, to compare with
+copy) into ``reports/bench/trials_pancake_<variant>.json``: per-tool and per-category
+Spearman against ToolWeb's ratings and each category's mean best value, to compare with
 ``reports/bench/fidelity.json``. About 3 minutes a variant on 2 cores. From the repository
 root, after ``dvc repro``:
 
-    python docs/trials/pancake_size.py wide        # rings 3.5 and 7 cm, 8 spokes, 50 g
-    python docs/trials/pancake_size.py dense       # rings 2.5, 5, 7.5 cm, 12 spokes, 100 g
+    python docs/trials/pancake_size.py wide     # rings 3.5 and 7 cm, 8 spokes, 50 g (rim
+                                               # spheres 5.4 cm apart, against 3.1 cm)
+    python docs/trials/pancake_size.py dense    # rings 2.5, 5, 7.5 cm, 12 spokes, 100 g
 """
 import re
 import shutil
@@ -38,8 +40,9 @@ def main():
             text, n = re.subn(rf"^{constant} = .*$", f"{constant} = {value}", text, flags=re.M)
             assert n == 1, constant
         world.write_text(text)
+        out = ROOT / "reports" / "bench" / f"trials_pancake_{name}.json"
         subprocess.run([sys.executable, "-m", "bench.bench_fidelity", "--tasks", "lifting_pancake",
-                        "--out", str(tmp / "fidelity.json")], cwd=tmp, check=True)
+                        "--out", str(out)], cwd=tmp, check=True)
 
 
 if __name__ == "__main__":

@@ -3,9 +3,9 @@ from the camera (+z), on the simulated Kinect scans of ToolWeb's rolling pins an
 
 ToolWeb only. ``base`` assesses those scans as the kinect_candidates stage does (and checks
 that it reproduces the stage's candidates), ``seen`` with `fit_error` replaced in the fitting
-and extraction modules, ``nearest`` with each segment's fit nearest the points kept whatever
-its fit error (`fitting.SELECT_TOLERANCE` infinite; stop 43, `scripts.selection_trials`,
-not adopted either); each then runs every candidate once in the rolling world (trial 0)
+and extraction modules, ``nearest`` with each segment's usable fit nearest the points kept
+whatever its fit error (`scripts.selection_trials.NEAREST_TOLERANCE` for
+`fitting.SELECT_TOLERANCE`; stop 43, not adopted either); each then runs every candidate once in the rolling world (trial 0)
 and prints each tool's best run and the roundness of its longest action part
 (`scripts.scan_cross_sections`). Run from the repository root after `dvc repro`:
 
@@ -27,6 +27,7 @@ from ptool.assessment.choice import check_many
 from ptool.evaluation.scans import assess_clouds
 from ptool.geometry.superquadric import sample_superquadric
 from scripts.scan_cross_sections import AXES, longest_parts
+from scripts.selection_trials import NEAREST_TOLERANCE
 
 CATEGORIES = {"rollingpin", "bottle"}
 
@@ -57,7 +58,7 @@ def main():
         fitting.fit_error = fit_error_seen
         extraction.fit_error = fit_error_seen
     elif mode == "nearest":
-        fitting.SELECT_TOLERANCE = np.inf
+        fitting.SELECT_TOLERANCE = NEAREST_TOLERANCE
     old = pd.read_parquet("data/kinect_candidates/toolweb.parquet")
     tools = sorted(t for t in old.cloud.unique() if t.startswith(("rollingpin", "bottle")))
     mass = old.groupby("cloud").mass_kg.first()
