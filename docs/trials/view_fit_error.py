@@ -5,13 +5,16 @@ ToolWeb only. ``base`` assesses those scans as the kinect_candidates stage does 
 that it reproduces the stage's candidates), ``seen`` with `fit_error` replaced in the fitting
 and extraction modules, ``nearest`` with each segment's usable fit nearest the points kept
 whatever its fit error (`scripts.selection_trials.NEAREST_TOLERANCE` for
-`fitting.SELECT_TOLERANCE`; stop 43, not adopted either); each then runs every candidate once in the rolling world (trial 0)
+`fitting.SELECT_TOLERANCE`; stop 43, not adopted either), ``kind`` with the committed rule
+choosing each segment's kind (superquadric or superparaboloid) and the nearest usable fit of
+that kind kept (`kind_then_nearest`, stop 43, not run on the folds); each then runs every candidate once in the rolling world (trial 0)
 and prints each tool's best run and the roundness of its longest action part
 (`scripts.scan_cross_sections`). Run from the repository root after `dvc repro`:
 
     PYTHONPATH=. python docs/trials/view_fit_error.py base
     PYTHONPATH=. python docs/trials/view_fit_error.py seen
     PYTHONPATH=. python docs/trials/view_fit_error.py nearest
+    PYTHONPATH=. python docs/trials/view_fit_error.py kind
 """
 import sys
 from concurrent.futures import ProcessPoolExecutor
@@ -33,6 +36,7 @@ CATEGORIES = {"rollingpin", "bottle"}
 
 VIEW = np.array([0.0, 0.0, 1.0])
 original = fitting.fit_error
+fit_as_committed = fitting.fit_superquadric
 
 
 def fit_error_seen(sq, points, seed=0):
@@ -52,6 +56,19 @@ def fit_error_seen(sq, points, seed=0):
     return float(np.mean([np.mean(w ** np.floor(d / fitting.ERROR_BIN_M)) for d in (to_surface, to_cloud)]))
 
 
+def kind_then_nearest(points, kinds=fitting.KINDS, seed=0, max_points=fitting.MAX_POINTS):
+    """`fitting.fit_superquadric` whose committed choice gives the kind, and then the usable
+    fit of that kind nearest the points."""
+    first = fit_as_committed(points, kinds, seed, max_points)
+    if not first.ok:
+        return first
+    tolerance, fitting.SELECT_TOLERANCE = fitting.SELECT_TOLERANCE, NEAREST_TOLERANCE
+    try:
+        return fit_as_committed(points, (first.sq.kind,), seed, max_points)
+    finally:
+        fitting.SELECT_TOLERANCE = tolerance
+
+
 def main():
     mode = sys.argv[1]
     if mode == "seen":
@@ -59,6 +76,9 @@ def main():
         extraction.fit_error = fit_error_seen
     elif mode == "nearest":
         fitting.SELECT_TOLERANCE = NEAREST_TOLERANCE
+    elif mode == "kind":
+        fitting.fit_superquadric = kind_then_nearest      # segmentation reads it from here
+        extraction.fit_superquadric = kind_then_nearest
     old = pd.read_parquet("data/kinect_candidates/toolweb.parquet")
     tools = sorted(t for t in old.cloud.unique() if t.startswith(("rollingpin", "bottle")))
     mass = old.groupby("cloud").mass_kg.first()
