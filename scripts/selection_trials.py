@@ -17,6 +17,7 @@ p-tool the stage checked reuses its run.
 
     python -m scripts.selection_trials --work-dir /tmp/nearest --out rows.parquet
 """
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -33,15 +34,23 @@ from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
 NEAREST_TOLERANCE = 1e200
 
 
+@contextmanager
+def nearest_fits():
+    """Within it, `fit_superquadric` keeps each segment's nearest usable fit (in the worker
+    processes it forks too)."""
+    tolerance, fitting.SELECT_TOLERANCE = fitting.SELECT_TOLERANCE, NEAREST_TOLERANCE
+    try:
+        yield
+    finally:
+        fitting.SELECT_TOLERANCE = tolerance
+
+
 def nearest_assessment(folder: Path, clouds: dict, seed: int, workers: int) -> pd.DataFrame:
     """The candidate table of ``clouds`` (tool -> (path, mass kg)) with every segment's nearest
     usable fit kept, assessed once and then read from ``folder``."""
     if not (folder / "toolweb.parquet").is_file():
-        tolerance, fitting.SELECT_TOLERANCE = fitting.SELECT_TOLERANCE, NEAREST_TOLERANCE
-        try:
+        with nearest_fits():
             save_scans(folder, *assess_clouds(clouds, seed, workers))
-        finally:
-            fitting.SELECT_TOLERANCE = tolerance
     return load_scans(folder)[0]
 
 

@@ -29,8 +29,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from view_fit_error import fit_error_seen  # noqa: E402
 
 RADIUS_M, LENGTH_M, POINTS = 0.03, 0.2, 3000
-ORIGINAL = (fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error,
-            fitting.SELECT_TOLERANCE)
+PATCHED = ("initial_guesses", "SCALE_BOUNDS_REL", "fit_error", "SELECT_TOLERANCE")
+ORIGINAL = tuple(getattr(fitting, name) for name in PATCHED)
 
 
 def cylinder(arc_rad: float, noise_m: float, seed: int = 0) -> np.ndarray:
@@ -51,6 +51,12 @@ def round_starts(points: np.ndarray, kind: str) -> list:
     return starts + [replace(start, scale=rounded_axes(start.scale[None])[0]) for start in starts]
 
 
+def use(variant: tuple) -> None:
+    """Set the fitting's `PATCHED` attributes to ``variant``'s values."""
+    for name, value in zip(PATCHED, variant):
+        setattr(fitting, name, value)
+
+
 def roundness(points: np.ndarray) -> float:
     """The fitted superquadric's shortest semi-axis over its middle one."""
     scale = np.sort(fitting.fit_superquadric(points, kinds=("superquadric",), seed=0).sq.scale)
@@ -66,13 +72,11 @@ def main():
                 "nearest": (guesses, bounds, error, NEAREST_TOLERANCE)}
     print("variant               seen  noise  roundness")
     for name, variant in variants.items():
-        (fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error,
-         fitting.SELECT_TOLERANCE) = variant
+        use(variant)
         for arc, seen in ((np.pi, "half"), (2 * np.pi, "whole")):
             for noise in (0.001, 0.002, 0.003):
                 print(f"{name:20s}  {seen:5s} {noise * 1000:3.0f} mm  {roundness(cylinder(arc, noise)):.2f}")
-    (fitting.initial_guesses, fitting.SCALE_BOUNDS_REL, fitting.fit_error,
-     fitting.SELECT_TOLERANCE) = ORIGINAL
+    use(ORIGINAL)
 
 
 if __name__ == "__main__":

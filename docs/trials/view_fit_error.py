@@ -27,10 +27,11 @@ from scipy.spatial import cKDTree
 import ptool.geometry.extraction as extraction
 import ptool.geometry.fitting as fitting
 from ptool.assessment.choice import check_many
+from ptool.data.labels import category
 from ptool.evaluation.scans import assess_clouds
 from ptool.geometry.superquadric import sample_superquadric
 from scripts.scan_cross_sections import AXES, longest_parts
-from scripts.selection_trials import NEAREST_TOLERANCE
+from scripts.selection_trials import NEAREST_TOLERANCE, nearest_fits
 
 CATEGORIES = {"rollingpin", "bottle"}
 
@@ -62,11 +63,8 @@ def kind_then_nearest(points, kinds=fitting.KINDS, seed=0, max_points=fitting.MA
     first = fit_as_committed(points, kinds, seed, max_points)
     if not first.ok:
         return first
-    tolerance, fitting.SELECT_TOLERANCE = fitting.SELECT_TOLERANCE, NEAREST_TOLERANCE
-    try:
+    with nearest_fits():
         return fit_as_committed(points, (first.sq.kind,), seed, max_points)
-    finally:
-        fitting.SELECT_TOLERANCE = tolerance
 
 
 def main():
@@ -80,7 +78,7 @@ def main():
         fitting.fit_superquadric = kind_then_nearest      # segmentation reads it from here
         extraction.fit_superquadric = kind_then_nearest
     old = pd.read_parquet("data/kinect_candidates/toolweb.parquet")
-    tools = sorted(t for t in old.cloud.unique() if t.startswith(("rollingpin", "bottle")))
+    tools = sorted(old.cloud[old.cloud.map(category).isin(CATEGORIES)].unique())
     mass = old.groupby("cloud").mass_kg.first()
     clouds = {t: (f"data/kinect_candidates/clouds/{t}.ply", float(mass[t])) for t in tools}
     table, _, errors = assess_clouds(clouds, seed=0, workers=2)
