@@ -7,14 +7,17 @@ and extraction modules, ``nearest`` with each segment's usable fit nearest the p
 whatever its fit error (`scripts.selection_trials.NEAREST_TOLERANCE` for
 `fitting.SELECT_TOLERANCE`; stop 43, not adopted either), ``kind`` with the committed rule
 choosing each segment's kind (superquadric or superparaboloid) and the nearest usable fit of
-that kind kept (`kind_then_nearest`, stop 43, not run on the folds); each then runs every candidate once in the rolling world (trial 0)
-and prints each tool's best run and the roundness of its longest action part
-(`scripts.scan_cross_sections`). Run from the repository root after `dvc repro`:
+that kind kept (stop 43, not run on the folds), ``closed`` with the nearest usable fit kept
+except that a segment the committed rule fits as a superquadric stays one (stop 44, not run on
+the folds either; both `NEAREST_AFTER_COMMITTED`). Each then runs every candidate once in the
+rolling world (trial 0) and prints each tool's best run and the roundness of its longest action
+part (`scripts.scan_cross_sections`). Run from the repository root after `dvc repro`:
 
     PYTHONPATH=. python docs/trials/view_fit_error.py base
     PYTHONPATH=. python docs/trials/view_fit_error.py seen
     PYTHONPATH=. python docs/trials/view_fit_error.py nearest
     PYTHONPATH=. python docs/trials/view_fit_error.py kind
+    PYTHONPATH=. python docs/trials/view_fit_error.py closed
 """
 import sys
 from concurrent.futures import ProcessPoolExecutor
@@ -57,14 +60,21 @@ def fit_error_seen(sq, points, seed=0):
     return float(np.mean([np.mean(w ** np.floor(d / fitting.ERROR_BIN_M)) for d in (to_surface, to_cloud)]))
 
 
-def kind_then_nearest(points, kinds=fitting.KINDS, seed=0, max_points=fitting.MAX_POINTS):
-    """`fitting.fit_superquadric` whose committed choice gives the kind, and then the usable
-    fit of that kind nearest the points."""
-    first = fit_as_committed(points, kinds, seed, max_points)
-    if not first.ok:
-        return first
-    with nearest_fits():
-        return fit_as_committed(points, (first.sq.kind,), seed, max_points)
+def nearest_after(allowed):
+    """A `fitting.fit_superquadric` that fits as committed, then keeps the usable fit nearest
+    the points among the kinds ``allowed(committed kind, kinds)``."""
+    def fit(points, kinds=fitting.KINDS, seed=0, max_points=fitting.MAX_POINTS):
+        first = fit_as_committed(points, kinds, seed, max_points)
+        if not first.ok:
+            return first
+        with nearest_fits():
+            return fit_as_committed(points, allowed(first.sq.kind, kinds), seed, max_points)
+    return fit
+
+
+NEAREST_AFTER_COMMITTED = {
+    "kind": nearest_after(lambda kind, kinds: (kind,)),
+    "closed": nearest_after(lambda kind, kinds: (kind,) if kind == "superquadric" else kinds)}
 
 
 def main():
@@ -74,9 +84,9 @@ def main():
         extraction.fit_error = fit_error_seen
     elif mode == "nearest":
         fitting.SELECT_TOLERANCE = NEAREST_TOLERANCE
-    elif mode == "kind":
-        fitting.fit_superquadric = kind_then_nearest      # segmentation reads it from here
-        extraction.fit_superquadric = kind_then_nearest
+    elif mode in NEAREST_AFTER_COMMITTED:
+        fitting.fit_superquadric = NEAREST_AFTER_COMMITTED[mode]   # segmentation reads it here
+        extraction.fit_superquadric = NEAREST_AFTER_COMMITTED[mode]
     old = pd.read_parquet("data/kinect_candidates/toolweb.parquet")
     tools = sorted(old.cloud[old.cloud.map(category).isin(CATEGORIES)].unique())
     mass = old.groupby("cloud").mass_kg.first()
