@@ -518,3 +518,18 @@ def test_selection_trials_reuse_a_stage_run_for_the_same_ptool_at_another_row(tm
     assert found[["row", "value", "reason"]].values.tolist() == [[0, 0.0, "timeout"]]
     assert checks_by_key(tmp_path / "stage.parquet", new, 1).empty        # another seed's runs
     assert checks_by_key(tmp_path / "missing.parquet", new, 0).empty
+
+
+def test_candidate_physics_rates_held_out_tools_by_thresholds_from_the_clean_clouds():
+    from scripts.candidate_physics import best_runs, fold_rows
+    cands = pd.DataFrame({"cloud": ["a", "a", "b", "c", "c", "d"]})
+    runs = pd.Series([0.1, 0.9, 0.2, 0.5, 0.3, 0.95])
+    assert best_runs(cands, runs).to_dict() == {"a": 0.9, "b": 0.2, "c": 0.5, "d": 0.95}
+    labels = pd.Series({"a": 4, "b": 1, "c": 2, "d": 4, "e": 1})
+    fold_of = {"a": 0, "b": 0, "c": 0, "d": 1, "e": 1}
+    best = {"web": {"a": 0.9, "b": 0.2, "c": 0.5, "d": 0.95, "e": 0.1},
+            "kinect": {"d": 0.5}}                  # e has no scan: rated 1
+    rows = fold_rows("t", 1, fold_of, labels, best, 2, steps=100).set_index(["kind", "tool"])
+    assert rows.rating.to_dict() == {("web", "d"): 4, ("web", "e"): 1, ("kinect", "d"): 2,
+                                     ("kinect", "e"): 1}
+    assert set(rows.constant) == {2}

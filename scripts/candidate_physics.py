@@ -1,0 +1,98 @@
+"""Physics over every automatic candidate, rated in the validate stage's folds (ToolWeb only).
+
+Every candidate of the candidates stage (clean clouds, ``web``) and of the kinect_candidates
+stage (simulated Kinect scans, ``kinect``) is simulated once (trial 0, as a check runs it; kept
+in ``--sim-dir``, resumable; `scripts.check_trials.candidate_runs`), and a tool's value is its
+best run: the chain with every candidate checked (check_trials' ``k=all``), which needs no task
+function. In each fold the thresholds are calibrated on the training tools' clean-cloud values
+and rate the held-out tools from each kind, as the validate stage does; beside them the training
+folds' constant rating. Metric 1 per fold, then the mean and spread over folds, as the stage
+reports them. Run in a worktree with a world's patch applied (`docs/trials/patched.sh`) to rate
+that world.
+
+    python -m scripts.candidate_physics --tasks cutting_lasagna --sim-dir /tmp/runs --out F.csv
+"""
+import argparse
+from pathlib import Path
+
+import pandas as pd
+
+from ptool.data.labels import load_labels
+from ptool.evaluation.scans import load_scans
+from ptool.evaluation.validation import best_values, fold_baselines, grouped_folds, task_data
+from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
+from ptool.pipeline.params import load_params
+from scripts.check_trials import candidate_runs
+
+ROOT = Path(__file__).resolve().parents[1]
+KINDS = {"web": "candidates_dir", "kinect": "kinect_candidates_dir"}   # kind -> params key
+
+
+def best_runs(cands: pd.DataFrame, runs: pd.Series) -> pd.Series:
+    """Each tool's best run over its candidates (index: tool)."""
+    return runs.groupby(cands.cloud).max()
+
+
+def fold_rows(task: str, fold: int, fold_of: dict, labels: pd.Series, best: dict,
+              constant: int, steps: int) -> pd.DataFrame:
+    """The held-out tools of ``fold`` rated from each kind's best runs (``best``: kind ->
+    tool -> value) by thresholds calibrated on the training tools' ``web`` values."""
+    train = [t for t in labels.index if fold_of[t] != fold and t in best["web"]]
+    cal = calibrate_thresholds({t: [best["web"][t]] for t in train},
+                               {t: int(labels[t]) for t in train}, steps=steps)
+    test = sorted(t for t in labels.index if fold_of[t] == fold)
+    rows = []
+    for kind, values in best.items():
+        for tool in test:
+            rating = int(ratings_from_thresholds([values[tool]], cal.thresholds)[0]) \
+                if tool in values else 1
+            rows.append({"task": task, "fold": fold, "kind": kind, "tool": tool,
+                         "truth": int(labels[tool]), "rating": rating, "constant": constant})
+    return pd.DataFrame(rows)
+
+
+def summary(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per task and kind: Metric 1 of the rating and of the constant, mean and std over folds."""
+    per_fold = rows.groupby(["task", "kind", "fold"]).apply(lambda g: pd.Series(
+        {"physics_all": metric1(g.rating, g.truth), "constant": metric1(g.constant, g.truth)}))
+    table = per_fold.groupby(["task", "kind"]).agg(["mean", "std"])
+    table.columns = [f"{method}_{stat}" for method, stat in table.columns]
+    return table.round(4)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--sim-dir", type=Path, required=True,
+                        help="folder that keeps the candidates' runs (resumable)")
+    parser.add_argument("--out", type=Path, required=True, help="the summary (csv)")
+    parser.add_argument("--fold-seed", type=int, help="seed of the grouped folds "
+                        "(default: params.yaml's validate.seed)")
+    parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
+    args = parser.parse_args()
+    p = load_params("validate", ROOT / "params.yaml")
+    steps = load_params("learning", ROOT / "params.yaml").threshold_steps
+    labels = load_labels(ROOT / p.raw_dir)
+    labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
+    fold_of = grouped_folds(labels.tool.unique(), p.folds,
+                            p.seed if args.fold_seed is None else args.fold_seed)
+    tables = {kind: load_scans(ROOT / getattr(p, key))[0] for kind, key in KINDS.items()}
+    ptools = pd.read_parquet(ROOT / p.ptools)
+    augmented = pd.read_parquet(ROOT / p.augmented)
+    rows = []
+    for task in args.tasks or p.tasks:
+        best = {kind: best_runs(table, candidate_runs(table, task, args.sim_dir / kind,
+                                                      p.workers))
+                for kind, table in tables.items()}
+        data = task_data(task, ptools, augmented, labels, ROOT / p.sim_dir, ROOT / p.learning_dir)
+        rated = data.labels.set_index("tool")["rating"]
+        for fold in range(p.folds):
+            train = {t for t in rated.index if fold_of[t] != fold}
+            constant = fold_baselines(task, best_values(data.ptools), data.labels, train, steps)[1]
+            rows.append(fold_rows(task, fold, fold_of, rated, best, constant, steps))
+    table = summary(pd.concat(rows, ignore_index=True))
+    table.to_csv(args.out)
+    print(table.to_string())
+
+
+if __name__ == "__main__":
+    main()
