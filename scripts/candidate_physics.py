@@ -20,9 +20,9 @@ import pandas as pd
 from ptool.data.labels import load_labels
 from ptool.evaluation.scans import load_scans
 from ptool.evaluation.validation import best_values, fold_baselines, grouped_folds, task_data
-from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
+from ptool.learning.calibration import calibrate_thresholds, metric1
 from ptool.pipeline.params import load_params
-from scripts.check_trials import candidate_runs
+from scripts.check_trials import candidate_runs, held_out_ratings
 
 ROOT = Path(__file__).resolve().parents[1]
 KINDS = {"web": "candidates_dir", "kinect": "kinect_candidates_dir"}   # kind -> params key
@@ -43,9 +43,7 @@ def fold_rows(task: str, fold: int, fold_of: dict, labels: pd.Series, best: dict
     test = sorted(t for t in labels.index if fold_of[t] == fold)
     rows = []
     for kind, values in best.items():
-        for tool in test:
-            rating = int(ratings_from_thresholds([values[tool]], cal.thresholds)[0]) \
-                if tool in values else 1
+        for tool, rating in zip(test, held_out_ratings(values, test, cal.thresholds)):
             rows.append({"task": task, "fold": fold, "kind": kind, "tool": tool,
                          "truth": int(labels[tool]), "rating": rating, "constant": constant})
     return pd.DataFrame(rows)

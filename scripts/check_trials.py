@@ -115,6 +115,13 @@ def fold_task_function(task, data, labels: pd.Series, fold_of, fold, settings) -
     return train, test, constant, gp
 
 
+def held_out_ratings(value: dict, tools, thresholds) -> list[int]:
+    """Each of ``tools`` rated by ``thresholds`` from its value in ``value`` (tool -> value);
+    1 for a tool without one."""
+    return [int(ratings_from_thresholds([value[t]], thresholds)[0]) if t in value else 1
+            for t in tools]
+
+
 def rule_rows(task, fold, values: dict, labels: pd.Series, train, test, constant,
               steps: int) -> pd.DataFrame:
     """Each rule's rating of the held-out tools ``test`` (``values``: rule -> tool -> value),
@@ -124,9 +131,7 @@ def rule_rows(task, fold, values: dict, labels: pd.Series, train, test, constant
     for rule, value in values.items():
         known = {t: [v] for t, v in value.items() if t in train}
         cal = calibrate_thresholds(known, {t: int(labels[t]) for t in known}, steps=steps)
-        for tool in test:
-            rating = int(ratings_from_thresholds([value[tool]], cal.thresholds)[0]) \
-                if tool in value else 1
+        for tool, rating in zip(test, held_out_ratings(value, test, cal.thresholds)):
             rows.append({"task": task, "fold": fold, "tool": tool, "rule": rule,
                          "truth": int(labels[tool]), "rating": rating, "constant": constant})
     return pd.DataFrame(rows)
