@@ -6,9 +6,10 @@ in ``--sim-dir``, resumable; `scripts.check_trials.candidate_runs`), and a tool'
 best run: the chain with every candidate checked (check_trials' ``k=all``), which needs no task
 function. In each fold the thresholds are calibrated on the training tools' clean-cloud values
 and rate the held-out tools from each kind, as the validate stage does; beside them the training
-folds' constant rating. Metric 1 per fold, then the mean and spread over folds, as the stage
-reports them. Run in a worktree with a world's patch applied (`docs/trials/patched.sh`) to rate
-that world.
+folds' constant rating. Metric 1 per fold, then the mean and spread (std, ddof 0) over folds,
+as the stage reports them per task. Run in a worktree with a world's patch applied
+(`docs/trials/patched.sh`) to rate that world, with a ``--sim-dir`` of its own: runs made by
+another world's code stop the script (the simulation's fingerprint) instead of being replaced.
 
     python -m scripts.candidate_physics --tasks cutting_lasagna --sim-dir /tmp/runs --out F.csv
 """
@@ -18,14 +19,15 @@ from pathlib import Path
 import pandas as pd
 
 from ptool.data.labels import load_labels
+from ptool.evaluation.rating import constant_ratings
 from ptool.evaluation.scans import load_scans
-from ptool.evaluation.validation import best_values, fold_baselines, grouped_folds, task_data
+from ptool.evaluation.validation import grouped_folds
 from ptool.learning.calibration import calibrate_thresholds, metric1
 from ptool.pipeline.params import load_params
 from scripts.check_trials import candidate_runs, held_out_ratings
 
 ROOT = Path(__file__).resolve().parents[1]
-KINDS = {"web": "candidates_dir", "kinect": "kinect_candidates_dir"}   # kind -> params key
+SCANS = {"web": "candidates_dir", "kinect": "kinect_candidates_dir"}   # kind -> params key
 
 
 def best_runs(cands: pd.DataFrame, runs: pd.Series) -> pd.Series:
@@ -34,12 +36,15 @@ def best_runs(cands: pd.DataFrame, runs: pd.Series) -> pd.Series:
 
 
 def fold_rows(task: str, fold: int, fold_of: dict, labels: pd.Series, best: dict,
-              constant: int, steps: int) -> pd.DataFrame:
+              steps: int) -> pd.DataFrame:
     """The held-out tools of ``fold`` rated from each kind's best runs (``best``: kind ->
-    tool -> value) by thresholds calibrated on the training tools' ``web`` values."""
-    train = [t for t in labels.index if fold_of[t] != fold and t in best["web"]]
-    cal = calibrate_thresholds({t: [best["web"][t]] for t in train},
-                               {t: int(labels[t]) for t in train}, steps=steps)
+    tool -> value) by thresholds calibrated on the training tools' ``web`` values, and the
+    training folds' constant rating (``labels``: tool -> rating)."""
+    train = [t for t in labels.index if fold_of[t] != fold]
+    constant = constant_ratings(pd.DataFrame({"task": task, "rating": labels[train]}))[task]
+    known = [t for t in train if t in best["web"]]
+    cal = calibrate_thresholds({t: [best["web"][t]] for t in known},
+                               {t: int(labels[t]) for t in known}, steps=steps)
     test = sorted(t for t in labels.index if fold_of[t] == fold)
     rows = []
     for kind, values in best.items():
@@ -53,9 +58,8 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
     """Per task and kind: Metric 1 of the rating and of the constant, mean and std over folds."""
     per_fold = rows.groupby(["task", "kind", "fold"]).apply(lambda g: pd.Series(
         {"physics_all": metric1(g.rating, g.truth), "constant": metric1(g.constant, g.truth)}))
-    table = per_fold.groupby(["task", "kind"]).agg(["mean", "std"])
-    table.columns = [f"{method}_{stat}" for method, stat in table.columns]
-    return table.round(4)
+    grouped = per_fold.groupby(["task", "kind"])
+    return grouped.mean().join(grouped.std(ddof=0).add_suffix("_std")).round(4)
 
 
 def main():
@@ -73,20 +77,14 @@ def main():
     labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
     fold_of = grouped_folds(labels.tool.unique(), p.folds,
                             p.seed if args.fold_seed is None else args.fold_seed)
-    tables = {kind: load_scans(ROOT / getattr(p, key))[0] for kind, key in KINDS.items()}
-    ptools = pd.read_parquet(ROOT / p.ptools)
-    augmented = pd.read_parquet(ROOT / p.augmented)
+    tables = {kind: load_scans(ROOT / getattr(p, key))[0] for kind, key in SCANS.items()}
     rows = []
     for task in args.tasks or p.tasks:
         best = {kind: best_runs(table, candidate_runs(table, task, args.sim_dir / kind,
-                                                      p.workers))
+                                                      p.workers, on_mismatch="raise"))
                 for kind, table in tables.items()}
-        data = task_data(task, ptools, augmented, labels, ROOT / p.sim_dir, ROOT / p.learning_dir)
-        rated = data.labels.set_index("tool")["rating"]
-        for fold in range(p.folds):
-            train = {t for t in rated.index if fold_of[t] != fold}
-            constant = fold_baselines(task, best_values(data.ptools), data.labels, train, steps)[1]
-            rows.append(fold_rows(task, fold, fold_of, rated, best, constant, steps))
+        rated = labels[labels.task == task].set_index("tool")["rating"]
+        rows += [fold_rows(task, fold, fold_of, rated, best, steps) for fold in range(p.folds)]
     table = summary(pd.concat(rows, ignore_index=True))
     table.to_csv(args.out)
     print(table.to_string())

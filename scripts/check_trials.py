@@ -60,10 +60,12 @@ def rule_name(k) -> str:
     return "chain" if k == 0 else f"k={k or 'all'}"
 
 
-def candidate_runs(cands: pd.DataFrame, task: str, folder: Path, workers: int) -> pd.Series:
-    """Trial 0 of every candidate (index: the candidates' index); a failed run: the floor."""
+def candidate_runs(cands: pd.DataFrame, task: str, folder: Path, workers: int,
+                   on_mismatch: str = "restart") -> pd.Series:
+    """Trial 0 of every candidate (index: the candidates' index); a failed run: the floor.
+    Runs in ``folder`` made by other code are replaced (``on_mismatch``, `simulate_many`'s)."""
     runs = simulate_many(cands, task, trials=1, out_dir=folder / task, workers=workers,
-                         progress=True, on_invalid="fail", on_mismatch="restart")
+                         progress=True, on_invalid="fail", on_mismatch=on_mismatch)
     return runs["value"].fillna(score_range(task)[0])
 
 

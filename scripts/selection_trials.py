@@ -16,6 +16,9 @@ compare with the stage's ``summary.csv`` and ``summary_kinect.csv``. A candidate
 p-tool the stage checked reuses its run.
 
     python -m scripts.selection_trials --work-dir /tmp/nearest --out rows.parquet
+
+``--shares`` prints, per category, the share of candidates whose action part is a
+superparaboloid in the stages' tables and in ``--work-dir``'s (once assessed), and stops.
 """
 from contextlib import contextmanager
 from pathlib import Path
@@ -24,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 import ptool.geometry.fitting as fitting
+from ptool.data.labels import category
 from ptool.evaluation.scans import assess_clouds, load_scans, save_scans
 from ptool.learning.stage import ptool_keys
 from scripts.one_sided_trials import rate_tables, write_summary
@@ -68,10 +72,27 @@ def checks_by_key(stage_file: Path, table: pd.DataFrame, seed: int) -> pd.DataFr
                          "reason": runs.reason.loc[found].to_numpy()})
 
 
+def open_shares(tables: dict) -> pd.DataFrame:
+    """Per category (rows) and table (columns; ``tables``: name -> candidate table), the share
+    of candidates whose action part is a superparaboloid."""
+    return pd.DataFrame({name: (t.action_kind == "superparaboloid").groupby(t.cloud.map(category))
+                         .mean() for name, t in tables.items()}).round(2)
+
+
 def main():
-    args = trial_parser(__doc__, "folder that keeps the new candidates and their checks").parse_args()
+    parser = trial_parser(__doc__, "folder that keeps the new candidates and their checks")
+    parser.add_argument("--shares", action="store_true",
+                        help="print the superparaboloid shares of the assessed tables and stop")
+    args = parser.parse_args()
     inputs = fold_inputs()
     p = inputs.p
+    if args.shares:
+        print(open_shares({f"{kind}_{name}": load_scans(folder)[0]
+                           for kind, stage in (("web", p.candidates_dir),
+                                               ("kinect", p.kinect_candidates_dir))
+                           for name, folder in (("committed", ROOT / stage),
+                                                ("nearest", args.work_dir / kind))}).to_string())
+        return
     masses = inputs.labels.groupby("tool").mass_kg.first()
     scans_dir = ROOT / p.kinect_candidates_dir / "clouds"
     sources = {"web": {t: (ROOT / p.raw_dir / "toolweb" / f"{t}.ply", m) for t, m in masses.items()},

@@ -520,16 +520,21 @@ def test_selection_trials_reuse_a_stage_run_for_the_same_ptool_at_another_row(tm
     assert checks_by_key(tmp_path / "missing.parquet", new, 0).empty
 
 
-def test_candidate_physics_rates_held_out_tools_by_thresholds_from_the_clean_clouds():
-    from scripts.candidate_physics import best_runs, fold_rows
+def test_candidate_physics_rates_held_out_tools_by_thresholds_from_the_training_clouds():
+    from scripts.candidate_physics import best_runs, fold_rows, summary
     cands = pd.DataFrame({"cloud": ["a", "a", "b", "c", "c", "d"]})
     runs = pd.Series([0.1, 0.9, 0.2, 0.5, 0.3, 0.95])
     assert best_runs(cands, runs).to_dict() == {"a": 0.9, "b": 0.2, "c": 0.5, "d": 0.95}
-    labels = pd.Series({"a": 4, "b": 1, "c": 2, "d": 4, "e": 1})
-    fold_of = {"a": 0, "b": 0, "c": 0, "d": 1, "e": 1}
-    best = {"web": {"a": 0.9, "b": 0.2, "c": 0.5, "d": 0.95, "e": 0.1},
+    labels = pd.Series({"a": 4, "b": 1, "c": 1, "d": 4, "e": 1, "f": 1})
+    fold_of = {"a": 0, "b": 0, "c": 0, "f": 0, "d": 1, "e": 1}
+    # held-out e (rated 1) at 0.8 would move the top threshold above itself if it were learnt
+    best = {"web": {"a": 0.9, "b": 0.2, "c": 0.5, "d": 0.95, "e": 0.8},
             "kinect": {"d": 0.5}}                  # e has no scan: rated 1
-    rows = fold_rows("t", 1, fold_of, labels, best, 2, steps=100).set_index(["kind", "tool"])
-    assert rows.rating.to_dict() == {("web", "d"): 4, ("web", "e"): 1, ("kinect", "d"): 2,
-                                     ("kinect", "e"): 1}
-    assert set(rows.constant) == {2}
+    rows = fold_rows("t", 1, fold_of, labels, best, steps=100)
+    assert rows.set_index(["kind", "tool"]).rating.to_dict() == {
+        ("web", "d"): 4, ("web", "e"): 4, ("kinect", "d"): 1, ("kinect", "e"): 1}
+    assert set(rows.constant) == {2}               # best for the training labels 4, 1, 1, 1
+    table = summary(pd.concat([rows, rows.assign(fold=0)]))
+    # from the scans d (4) is rated 1 and e (1) 1: ((9 - 9) + 9) / 2 / 9
+    assert table.loc[("t", "kinect"), ["physics_all", "constant"]].tolist() == [0.5, 0.7222]
+    assert table.loc[("t", "web"), "physics_all_std"] == 0.0

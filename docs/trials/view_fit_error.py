@@ -9,7 +9,7 @@ whatever its fit error (`scripts.selection_trials.NEAREST_TOLERANCE` for
 choosing each segment's kind (superquadric or superparaboloid) and the nearest usable fit of
 that kind kept (stop 43, not run on the folds), ``closed`` with the nearest usable fit kept
 except that a segment the committed rule fits as a superquadric stays one (stop 44, not run on
-the folds either; both `NEAREST_AFTER_COMMITTED`). Each then runs every candidate once in the
+the folds either; both fits are in `NEAREST_AFTER_COMMITTED`). Each then runs every candidate once in the
 rolling world (trial 0) and prints each tool's best run and the roundness of its longest action
 part (`scripts.scan_cross_sections`). Run from the repository root after `dvc repro`:
 

@@ -5,7 +5,7 @@ linked in), replaces lines of one world in the copy (each pattern must match exa
 runs the fidelity benchmark there on every ToolWeb p-tool (its task, trial 0; Dask's workers
 import the copy) into ``reports/bench/trials_<variant>.json``: per-tool and per-category
 Spearman against ToolWeb's ratings and each category's mean best value, to compare with
-``reports/bench/fidelity.json``. About 3-4 minutes a variant on 2 cores. From the repository
+``reports/bench/fidelity.json``. About 2-5 minutes a variant on 2 cores. From the repository
 root, after ``dvc repro``:
 
     python docs/trials/world_variants.py pancake_wide      # stop 43
@@ -20,6 +20,7 @@ root, after ``dvc repro``:
   2.05 cm above the table). A capsule's rounded bottom leaves neighbours 6 mm apart 0.5 mm
   above it, where the tool's lowest point runs, so a thin body could slip between them.
 """
+import argparse
 import re
 import shutil
 import subprocess
@@ -42,7 +43,9 @@ VARIANTS = {    # variant -> (task, world file, {line pattern: replacement})
 
 
 def main():
-    name = sys.argv[1]
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("variant", choices=sorted(VARIANTS))
+    name = parser.parse_args().variant
     task, world_file, replacements = VARIANTS[name]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -53,7 +56,8 @@ def main():
         text = world.read_text()
         for pattern, value in replacements.items():
             text, n = re.subn(pattern, value, text, flags=re.M)
-            assert n == 1, pattern
+            if n != 1:
+                raise SystemExit(f"{world_file}: {pattern!r} matches {n} lines, not 1")
         world.write_text(text)
         out = ROOT / "reports" / "bench" / f"trials_{name}.json"
         subprocess.run([sys.executable, "-m", "bench.bench_fidelity", "--tasks", task,
