@@ -18,15 +18,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from ptool.data.labels import load_labels
 from ptool.evaluation.rating import constant_ratings
 from ptool.evaluation.scans import load_scans
-from ptool.evaluation.validation import grouped_folds
 from ptool.learning.calibration import calibrate_thresholds, metric1
-from ptool.pipeline.params import load_params
 from scripts.check_trials import candidate_runs, held_out_ratings
-
-ROOT = Path(__file__).resolve().parents[1]
+from scripts.trial_inputs import ROOT, fold_inputs
 SCANS = {"web": "candidates_dir", "kinect": "kinect_candidates_dir"}   # kind -> params key
 
 
@@ -71,12 +67,9 @@ def main():
                         "(default: params.yaml's validate.seed)")
     parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
     args = parser.parse_args()
-    p = load_params("validate", ROOT / "params.yaml")
-    steps = load_params("learning", ROOT / "params.yaml").threshold_steps
-    labels = load_labels(ROOT / p.raw_dir)
-    labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
-    fold_of = grouped_folds(labels.tool.unique(), p.folds,
-                            p.seed if args.fold_seed is None else args.fold_seed)
+    inputs = fold_inputs(args.fold_seed)
+    p, labels, fold_of = inputs.p, inputs.labels, inputs.fold_of
+    steps = inputs.learning.threshold_steps
     tables = {kind: load_scans(ROOT / getattr(p, key))[0] for kind, key in SCANS.items()}
     rows = []
     for task in args.tasks or p.tasks:

@@ -46,11 +46,13 @@ class FoldInputs:
         return load_checks(ROOT / self.p.checks_dir / f"{task}_{kind}.parquet", table, self.p.seed)
 
 
-def fold_inputs() -> FoldInputs:
-    """Read the validate stage's inputs as params.yaml names them."""
+def fold_inputs(fold_seed: int | None = None) -> FoldInputs:
+    """Read the validate stage's inputs as params.yaml names them, its folds split by
+    ``fold_seed`` (None: the stage's seed)."""
     p = load_params("validate", ROOT / "params.yaml")
     labels = load_labels(ROOT / p.raw_dir)
     labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
     return FoldInputs(p, load_params("learning", ROOT / "params.yaml"), labels,
                       pd.read_parquet(ROOT / p.ptools), pd.read_parquet(ROOT / p.augmented),
-                      grouped_folds(labels.tool.unique(), p.folds, p.seed))
+                      grouped_folds(labels.tool.unique(), p.folds,
+                                    p.seed if fold_seed is None else fold_seed))
