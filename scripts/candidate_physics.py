@@ -31,20 +31,26 @@ def best_runs(cands: pd.DataFrame, runs: pd.Series) -> pd.Series:
     return runs.groupby(cands.cloud).max()
 
 
+def fold_thresholds(values: pd.Series, labels: pd.Series, train: list, steps: int):
+    """Thresholds calibrated on the ``train`` tools' best runs (``values``: tool -> value)."""
+    known = [t for t in train if t in values]
+    return calibrate_thresholds({t: [values[t]] for t in known},
+                                {t: int(labels[t]) for t in known}, steps=steps).thresholds
+
+
 def fold_rows(task: str, fold: int, fold_of: dict, labels: pd.Series, best: dict,
-              steps: int) -> pd.DataFrame:
+              steps: int, own_kind: bool = False) -> pd.DataFrame:
     """The held-out tools of ``fold`` rated from each kind's best runs (``best``: kind ->
-    tool -> value) by thresholds calibrated on the training tools' ``web`` values, and the
-    training folds' constant rating (``labels``: tool -> rating)."""
+    tool -> value) by thresholds calibrated on the training tools' ``web`` values (each
+    kind's own values with ``own_kind``), and the training folds' constant rating
+    (``labels``: tool -> rating)."""
     train = [t for t in labels.index if fold_of[t] != fold]
     constant = constant_ratings(pd.DataFrame({"task": task, "rating": labels[train]}))[task]
-    known = [t for t in train if t in best["web"]]
-    cal = calibrate_thresholds({t: [best["web"][t]] for t in known},
-                               {t: int(labels[t]) for t in known}, steps=steps)
     test = sorted(t for t in labels.index if fold_of[t] == fold)
     rows = []
     for kind, values in best.items():
-        for tool, rating in zip(test, held_out_ratings(values, test, cal.thresholds)):
+        thresholds = fold_thresholds(best[kind if own_kind else "web"], labels, train, steps)
+        for tool, rating in zip(test, held_out_ratings(values, test, thresholds)):
             rows.append({"task": task, "fold": fold, "kind": kind, "tool": tool,
                          "truth": int(labels[tool]), "rating": rating, "constant": constant})
     return pd.DataFrame(rows)
@@ -66,6 +72,8 @@ def main():
     parser.add_argument("--fold-seed", type=int, help="seed of the grouped folds "
                         "(default: params.yaml's validate.seed)")
     parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
+    parser.add_argument("--own-kind", action="store_true", help="calibrate the thresholds "
+                        "that rate each kind on the training tools' values of that kind")
     args = parser.parse_args()
     inputs = fold_inputs(args.fold_seed)
     p, labels, fold_of = inputs.p, inputs.labels, inputs.fold_of
@@ -77,7 +85,8 @@ def main():
                                                       p.workers, on_mismatch="raise"))
                 for kind, table in tables.items()}
         rated = labels[labels.task == task].set_index("tool")["rating"]
-        rows += [fold_rows(task, fold, fold_of, rated, best, steps) for fold in range(p.folds)]
+        rows += [fold_rows(task, fold, fold_of, rated, best, steps, args.own_kind)
+                 for fold in range(p.folds)]
     table = summary(pd.concat(rows, ignore_index=True))
     table.to_csv(args.out)
     print(table.to_string())

@@ -538,3 +538,18 @@ def test_candidate_physics_rates_held_out_tools_by_thresholds_from_the_training_
     # from the scans d (4) is rated 1 and e (1) 1: ((9 - 9) + 9) / 2 / 9
     assert table.loc[("t", "kinect"), ["physics_all", "constant"]].tolist() == [0.5, 0.7222]
     assert table.loc[("t", "web"), "physics_all_std"] == 0.0
+
+
+def test_candidate_physics_can_rate_each_kind_by_thresholds_from_its_own_training_values():
+    from scripts.candidate_physics import fold_rows
+    labels = pd.Series({"a": 4, "b": 1, "c": 4, "d": 1})
+    fold_of = {"a": 0, "b": 0, "c": 1, "d": 1}
+    # the scans shift every value down 0.4: clean thresholds rate the scanned c (4) as 1
+    best = {"web": {"a": 0.9, "b": 0.2, "c": 0.9, "d": 0.2},
+            "kinect": {"a": 0.5, "b": 0.1, "c": 0.5, "d": 0.1}}
+    ratings = {own: fold_rows("t", 1, fold_of, labels, best, 100, own)
+               .set_index(["kind", "tool"]).rating.to_dict() for own in (False, True)}
+    assert ratings[False][("kinect", "c")] < 4 and ratings[True][("kinect", "c")] == 4
+    assert {k: v for k, v in ratings[True].items() if k[0] == "web"} == {
+        k: v for k, v in ratings[False].items() if k[0] == "web"}
+    assert ratings[True][("kinect", "d")] == 1
