@@ -24,11 +24,27 @@ from ptool.learning.calibration import calibrate_thresholds, metric1
 from scripts.check_trials import candidate_runs, held_out_ratings
 from scripts.trial_inputs import ROOT, fold_inputs
 SCANS = {"web": "candidates_dir", "kinect": "kinect_candidates_dir"}   # kind -> params key
+ACTION_AXES = ("action_a1_m", "action_a2_m", "action_a3_m")
+THIN_M = 4e-3            # a half-extent this thin or less is blade-like
 
 
 def best_runs(cands: pd.DataFrame, runs: pd.Series) -> pd.Series:
     """Each tool's best run over its candidates (index: tool)."""
     return runs.groupby(cands.cloud).max()
+
+
+def best_shapes(cands: pd.DataFrame, runs: pd.Series, labels: pd.Series) -> pd.DataFrame:
+    """Per true rating (``labels``: tool -> rating): the tools' median best run, their best
+    candidate's thinnest action half-extent (median, mm) and the share of tools where it is
+    under `THIN_M`."""
+    best = cands.loc[runs.groupby(cands.cloud).idxmax()]
+    best = best.assign(value=runs[best.index], rating=best.cloud.map(labels).to_numpy(),
+                       thinnest_mm=1e3 * best[list(ACTION_AXES)].min(axis=1))
+    grouped = best.dropna(subset=["rating"]).groupby("rating")
+    return pd.DataFrame({"tools": grouped.size(), "best_value": grouped.value.median(),
+                         "thinnest_mm": grouped.thinnest_mm.median(),
+                         "thin_share": grouped.thinnest_mm.apply(
+                             lambda mm: (mm < 1e3 * THIN_M).mean())}).round(3)
 
 
 def fold_thresholds(values: pd.Series, labels: pd.Series, train: list, steps: int):
@@ -74,22 +90,28 @@ def main():
     parser.add_argument("--tasks", nargs="+", help="default: the validate stage's")
     parser.add_argument("--own-kind", action="store_true", help="calibrate the thresholds "
                         "that rate each kind on the training tools' values of that kind")
+    parser.add_argument("--shapes", type=Path, help="also write, per task, kind and true "
+                        "rating, the best candidates' values and thinnest action parts (csv)")
     args = parser.parse_args()
     inputs = fold_inputs(args.fold_seed)
     p, labels, fold_of = inputs.p, inputs.labels, inputs.fold_of
     steps = inputs.learning.threshold_steps
     tables = {kind: load_scans(ROOT / getattr(p, key))[0] for kind, key in SCANS.items()}
-    rows = []
+    rows, shapes = [], {}
     for task in args.tasks or p.tasks:
-        best = {kind: best_runs(table, candidate_runs(table, task, args.sim_dir / kind,
-                                                      p.workers, on_mismatch="raise"))
-                for kind, table in tables.items()}
+        runs = {kind: candidate_runs(table, task, args.sim_dir / kind, p.workers,
+                                     on_mismatch="raise") for kind, table in tables.items()}
+        best = {kind: best_runs(tables[kind], kind_runs) for kind, kind_runs in runs.items()}
         rated = labels[labels.task == task].set_index("tool")["rating"]
+        shapes.update({(task, kind): best_shapes(tables[kind], kind_runs, rated)
+                       for kind, kind_runs in runs.items()})
         rows += [fold_rows(task, fold, fold_of, rated, best, steps, args.own_kind)
                  for fold in range(p.folds)]
     table = summary(pd.concat(rows, ignore_index=True))
     table.to_csv(args.out)
     print(table.to_string())
+    if args.shapes:
+        pd.concat(shapes, names=["task", "kind"]).to_csv(args.shapes)
 
 
 if __name__ == "__main__":

@@ -553,3 +553,14 @@ def test_candidate_physics_can_rate_each_kind_by_thresholds_from_its_own_trainin
     assert {k: v for k, v in ratings[True].items() if k[0] == "web"} == {
         k: v for k, v in ratings[False].items() if k[0] == "web"}
     assert ratings[True][("kinect", "d")] == 1
+
+
+def test_candidate_physics_shapes_describe_each_rating_by_its_tools_best_candidates():
+    from scripts.candidate_physics import best_shapes
+    cands = pd.DataFrame({"cloud": ["a", "a", "b", "c"], "action_a1_m": [0.05, 0.002, 0.01, 0.03],
+                          "action_a2_m": [0.02, 0.03, 0.02, 0.03],
+                          "action_a3_m": [0.01, 0.04, 0.03, 0.03]})
+    runs = pd.Series([0.2, 0.8, 0.4, 0.6])   # a's best is its thin candidate
+    table = best_shapes(cands, runs, pd.Series({"a": 4, "b": 1, "c": 1}))
+    assert table.loc[4].tolist() == [1, 0.8, 2.0, 1.0]
+    assert table.loc[1].tolist() == [2, 0.5, 20.0, 0.0]
