@@ -564,3 +564,16 @@ def test_candidate_physics_shapes_describe_each_rating_by_its_tools_best_candida
     table = best_shapes(cands, runs, pd.Series({"a": 4, "b": 1, "c": 1}))
     assert table.loc[4].tolist() == [1, 0.8, 2.0, 1.0]
     assert table.loc[1].tolist() == [2, 0.5, 20.0, 0.0]
+
+
+def test_candidate_training_adds_only_training_clouds_candidates_of_both_kinds_with_their_runs():
+    from scripts.candidate_training_trials import added_rows
+    tables = {"web": pd.DataFrame({"cloud": ["a", "b", "c"], "x": [1, 2, 3]}),
+              "kinect": pd.DataFrame({"cloud": ["a", "c", "c"], "x": [4, 5, 6]})}
+    runs = {"web": pd.Series([0.1, 0.2, 0.3]), "kinect": pd.Series([0.4, 0.5, 0.6])}
+    every = added_rows(tables, runs, {"a", "c"}, 10, seed=0)
+    assert sorted(zip(every.x, every.value)) == [(1, 0.1), (3, 0.3), (4, 0.4), (5, 0.5), (6, 0.6)]
+    drawn = added_rows(tables, runs, {"a", "c"}, 2, seed=0)
+    assert len(drawn) == 2 and set(drawn.cloud) <= {"a", "c"}
+    assert drawn.equals(added_rows(tables, runs, {"a", "c"}, 2, seed=0))
+    assert added_rows(tables, runs, {"a"}, 0, seed=0).empty
