@@ -34,17 +34,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ptool.data.labels import load_labels
 from ptool.evaluation.scans import load_scans
 from ptool.evaluation.validation import (best_values, fit_fold_gp, fold_baselines, gp_tools,
-                                         grouped_folds, task_data)
+                                         task_data)
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.calibration import calibrate_thresholds, metric1, ratings_from_thresholds
 from ptool.learning.stage import gp_settings, score_range
-from ptool.pipeline.params import load_params
 from ptool.sim.batch import simulate_many
+from scripts.trial_inputs import ROOT, fold_inputs
 
-ROOT = Path(__file__).resolve().parents[1]
 KS = (1, 2, 3, 5, 10, 20, None)           # None: every candidate
 MAX_K = 20                                # the most an assessment checks
 TOLERANCE = 0.002                         # Metric 1 a smaller k may give up
@@ -208,19 +206,14 @@ def main():
         return
     if args.sim_dir is None or args.out is None:
         parser.error("--sim-dir and --out are needed to run the trials")
-    p = load_params("validate", ROOT / "params.yaml")
-    learning = load_params("learning", ROOT / "params.yaml")
-    labels = load_labels(ROOT / p.raw_dir)
-    labels = labels[(labels.dataset == "toolweb") & labels.has_cloud & labels.task.isin(p.tasks)]
+    inputs = fold_inputs(args.fold_seed)
+    p, learning, fold_of = inputs.p, inputs.learning, inputs.fold_of
     cands, _ = load_scans(ROOT / p.candidates_dir)
-    ptools = pd.read_parquet(ROOT / p.ptools)
-    augmented = pd.read_parquet(ROOT / p.augmented)
-    fold_of = grouped_folds(labels.tool.unique(), p.folds,
-                            p.seed if args.fold_seed is None else args.fold_seed)
     rows = []
     for task in args.tasks or p.tasks:
         runs = candidate_runs(cands, task, args.sim_dir, p.workers)
-        data = task_data(task, ptools, augmented, labels, ROOT / p.sim_dir, ROOT / p.learning_dir)
+        data = task_data(task, inputs.ptools, inputs.augmented, inputs.labels, ROOT / p.sim_dir,
+                         ROOT / p.learning_dir)
         settings = {"steps": learning.threshold_steps, "fit_size": learning.fit_size,
                     "seed": p.seed, "gp": gp_settings(learning.gp, learning.length_scale_floor,
                                                       task)}
