@@ -16,6 +16,8 @@ compare with the stage's ``summary.csv`` and ``summary_kinect.csv``. A candidate
 p-tool the stage checked reuses its run.
 
     python -m scripts.selection_trials --work-dir /tmp/nearest --out rows.parquet
+    python -m scripts.selection_trials --work-dir /tmp/nearest --out rows.parquet \
+        --tasks rolling_dough --fold-seed 1 --with-committed     # beside the stages' own
 
 ``--shares`` prints, per category, the share of candidates whose action part is a
 superparaboloid in the stages' tables and in ``--work-dir``'s (once assessed), and stops.
@@ -83,8 +85,12 @@ def main():
     parser = trial_parser(__doc__, "folder that keeps the new candidates and their checks")
     parser.add_argument("--shares", action="store_true",
                         help="print the superparaboloid shares of the assessed tables and stop")
+    parser.add_argument("--fold-seed", type=int, help="seed of the grouped folds "
+                        "(default: params.yaml's validate.seed)")
+    parser.add_argument("--with-committed", action="store_true", help="also rate the stages' "
+                        "own candidates (kinds web, kinect) in the same folds")
     args = parser.parse_args()
-    inputs = fold_inputs()
+    inputs = fold_inputs(args.fold_seed)
     p = inputs.p
     if args.shares:
         print(open_shares({f"{kind}_{name}": load_scans(folder)[0]
@@ -108,7 +114,12 @@ def main():
             if not own.is_file():
                 stage = ROOT / p.checks_dir / f"{task}_{kind}.parquet"
                 checks_by_key(stage, table, p.seed).to_parquet(own)
-    write_summary(rate_tables(inputs, tables, args.work_dir, args.tasks, "web_nearest"), args)
+    rows = [rate_tables(inputs, tables, args.work_dir, args.tasks, "web_nearest")]
+    if args.with_committed:
+        committed = {kind: load_scans(ROOT / stage)[0] for kind, stage in
+                     (("web", p.candidates_dir), ("kinect", p.kinect_candidates_dir))}
+        rows.append(rate_tables(inputs, committed, args.work_dir, args.tasks))
+    write_summary(pd.concat(rows, ignore_index=True), args)
 
 
 if __name__ == "__main__":
