@@ -577,3 +577,15 @@ def test_candidate_training_adds_only_training_clouds_candidates_of_both_kinds_w
     assert len(drawn) == 2 and set(drawn.cloud) <= {"a", "c"}
     assert drawn.equals(added_rows(tables, runs, {"a", "c"}, 2, seed=0))
     assert added_rows(tables, runs, {"a"}, 0, seed=0).empty
+
+
+def test_other_splits_summary_scores_ours_and_the_constant_per_task_and_pooled_per_fold():
+    from scripts.other_splits import summary
+    rows = pd.DataFrame({"kind": "web", "task": ["a", "a", "b", "b"], "fold": [0, 1, 0, 1],
+                         "truth": [1, 4, 1, 1], "ours": [1, 4, None, 1],
+                         "constant": [2, 2, 2, 2]})
+    table = summary(rows)
+    assert table.loc[("web", "a")].tolist() == [1.0, round((8 / 9 + 5 / 9) / 2, 4)]
+    # b's fold-0 tool was not assessed: rated 1, right
+    assert table.loc[("web", "b"), "ours"] == 1.0
+    assert table.loc[("web", "pooled"), "ours"] == 1.0

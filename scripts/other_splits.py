@@ -1,0 +1,53 @@
+"""The committed chain on another split of the validate stage's folds (ToolWeb only, never a
+test set): how much of its margin over the constant rating is the split's.
+
+The validate stage groups ToolWeb's tools into folds by category with one seed. Here the
+stage's own candidates (clean clouds and simulated Kinect scans) are rated in the folds of
+``--fold-seed`` exactly as the stage rates them (`scripts.one_sided_trials.rate_tables`: its
+task functions, thresholds, checks and seeds; checks it did not run are run and kept in
+``--work-dir``/checks), and Metric 1 of ``ours`` and of the training folds' constant rating is
+written per kind and task, mean over folds, and pooled over the tasks per fold (ScW is left
+out). Fold seed 0 is the stage's split and gives its ``ours`` and ``constant`` figures.
+
+    python -m scripts.other_splits --fold-seed 1 --work-dir /tmp/split1 --out rows.parquet \\
+        --summary reports/validation/other_split_seed1.csv
+"""
+import pandas as pd
+
+from ptool.evaluation.scans import load_scans
+from ptool.learning.calibration import metric1
+from scripts.one_sided_trials import rate_tables
+from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
+
+METHODS = ("ours", "constant")
+
+
+def summary(rows: pd.DataFrame) -> pd.DataFrame:
+    """Metric 1 of each of `METHODS` per kind and task, mean over folds, and pooled over tasks
+    per fold (an unassessed tool counts as rated 1, as in the validate stage)."""
+    def per_method(g):
+        return pd.Series({m: metric1(g[m].fillna(1).astype(int), g.truth) for m in METHODS})
+    per_fold = rows.groupby(["kind", "task", "fold"]).apply(per_method).reset_index()
+    pooled = rows.groupby(["kind", "fold"]).apply(per_method).reset_index()
+    table = pd.concat([per_fold, pooled.assign(task="pooled")])
+    return table.groupby(["kind", "task"])[list(METHODS)].mean().round(4)
+
+
+def main():
+    parser = trial_parser(__doc__, "folder that keeps the checks the stage did not run")
+    parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
+    args = parser.parse_args()
+    inputs = fold_inputs(args.fold_seed)
+    p = inputs.p
+    tables = {kind: load_scans(ROOT / stage)[0] for kind, stage in
+              (("web", p.candidates_dir), ("kinect", p.kinect_candidates_dir))}
+    rows = rate_tables(inputs, tables, args.work_dir, args.tasks)
+    rows.to_parquet(args.out)
+    table = summary(rows)
+    if args.summary:
+        table.to_csv(args.summary)
+    print(table.to_string())
+
+
+if __name__ == "__main__":
+    main()
