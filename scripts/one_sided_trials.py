@@ -89,10 +89,11 @@ def rate_tables(inputs, tables: dict, work_dir: Path, tasks,
     return pd.concat(rows, ignore_index=True)
 
 
-def write_summary(rows: pd.DataFrame, args) -> None:
-    """Write ``rows`` to ``args.out``, print their `summary` and write it to ``args.summary``."""
+def write_summary(rows: pd.DataFrame, args, summarise=summary) -> None:
+    """Write ``rows`` to ``args.out``, print their summary (``summarise``'s table) and write it
+    to ``args.summary``."""
     rows.to_parquet(args.out)
-    table = summary(rows)
+    table = summarise(rows)
     if args.summary:
         table.to_csv(args.summary)
     print(table.to_string())

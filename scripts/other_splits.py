@@ -16,7 +16,7 @@ import pandas as pd
 
 from ptool.evaluation.scans import load_scans
 from ptool.learning.calibration import metric1
-from scripts.one_sided_trials import rate_tables
+from scripts.one_sided_trials import rate_tables, write_summary
 from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
 
 METHODS = ("ours", "constant")
@@ -41,12 +41,7 @@ def main():
     p = inputs.p
     tables = {kind: load_scans(ROOT / stage)[0] for kind, stage in
               (("web", p.candidates_dir), ("kinect", p.kinect_candidates_dir))}
-    rows = rate_tables(inputs, tables, args.work_dir, args.tasks)
-    rows.to_parquet(args.out)
-    table = summary(rows)
-    if args.summary:
-        table.to_csv(args.summary)
-    print(table.to_string())
+    write_summary(rate_tables(inputs, tables, args.work_dir, args.tasks), args, summary)
 
 
 if __name__ == "__main__":
