@@ -6,8 +6,11 @@ in ``--sim-dir``, resumable; `scripts.check_trials.candidate_runs`), and a tool'
 best run: the chain with every candidate checked (check_trials' ``k=all``), which needs no task
 function. In each fold the thresholds are calibrated on the training tools' clean-cloud values
 and rate the held-out tools from each kind, as the validate stage does; beside them the training
-folds' constant rating. Metric 1 per fold, then the mean and spread (std, ddof 0) over folds,
-as the stage reports them per task. Run in a worktree with a world's patch applied
+folds' constant rating (with ``--own-kind``, each kind is rated by thresholds calibrated on
+the training tools' values of that kind). Metric 1 per fold, then the mean and spread (std,
+ddof 0) over folds, as the stage reports them per task. ``--shapes F.csv`` also writes, per
+task, kind and true rating, the tools' best candidates' values and how thin their action parts
+are (`best_shapes`). Run in a worktree with a world's patch applied
 (`docs/trials/patched.sh`) to rate that world, with a ``--sim-dir`` of its own: runs made by
 another world's code stop the script (the simulation's fingerprint) instead of being replaced.
 
@@ -25,7 +28,7 @@ from scripts.check_trials import candidate_runs, held_out_ratings
 from scripts.trial_inputs import ROOT, fold_inputs
 SCANS = {"web": "candidates_dir", "kinect": "kinect_candidates_dir"}   # kind -> params key
 ACTION_AXES = ("action_a1_m", "action_a2_m", "action_a3_m")
-THIN_M = 4e-3            # a half-extent this thin or less is blade-like
+THIN_M = 4e-3            # a half-extent thinner than this is blade-like
 
 
 def best_runs(cands: pd.DataFrame, runs: pd.Series) -> pd.Series:
@@ -103,8 +106,9 @@ def main():
                                      on_mismatch="raise") for kind, table in tables.items()}
         best = {kind: best_runs(tables[kind], kind_runs) for kind, kind_runs in runs.items()}
         rated = labels[labels.task == task].set_index("tool")["rating"]
-        shapes.update({(task, kind): best_shapes(tables[kind], kind_runs, rated)
-                       for kind, kind_runs in runs.items()})
+        if args.shapes:
+            shapes.update({(task, kind): best_shapes(tables[kind], kind_runs, rated)
+                           for kind, kind_runs in runs.items()})
         rows += [fold_rows(task, fold, fold_of, rated, best, steps, args.own_kind)
                  for fold in range(p.folds)]
     table = summary(pd.concat(rows, ignore_index=True))

@@ -10,9 +10,13 @@ each valued by its trial-0 run (kept in ``--sim-dir``/<kind>, resumable, shared 
 `scripts.candidate_physics`; a failed run at the score's floor). Held-out tools are rated from
 each kind by checking their ``learning.check_candidates`` best-ranked candidates (the best
 trial-0 run rates the tool), through thresholds calibrated on the training tools' clean-cloud
-values, as the validate stage does. n = 0 is the committed chain with trial-0 checks
-(`scripts.check_trials`' ``k=<k>`` row). Writes Metric 1 per task, kind and n over all held-out
-tools (check_trials' figure) and the mean over folds (the stage's).
+values, as the validate stage does. Only tasks whose check is of that kind can be tried (at
+least one candidate checked, valued by one run: not hammering, which checks none, nor rolling,
+valued by three). n = 0 is then the
+committed chain (`scripts.check_trials`' ``k=<k>`` row). The training tools' checked values
+come from a task function that learnt some of their candidates' runs, the held-out tools' not,
+which may bias the thresholds. Writes Metric 1 per task, kind and n over all held-out tools
+(check_trials' figure) and the mean over folds (the stage's).
 
     python -m scripts.candidate_training_trials --tasks cutting_lasagna --sim-dir DIR \\
         --added 0 1000 --fold-seed 0 --out F.csv
@@ -26,10 +30,10 @@ import pandas as pd
 from ptool.evaluation.scans import load_scans
 from ptool.evaluation.validation import fold_baselines, best_values, gp_tools, task_data
 from ptool.geometry.ptool import VECTOR_NAMES
-from ptool.learning.calibration import calibrate_thresholds, metric1
+from ptool.learning.calibration import metric1
 from ptool.learning.gp import TaskFunction
 from ptool.learning.stage import KINDS, gp_settings, training_rows, training_values
-from scripts.candidate_physics import SCANS
+from scripts.candidate_physics import SCANS, fold_thresholds
 from scripts.check_trials import candidate_runs, checked_winner, held_out_ratings, rankings
 from scripts.trial_inputs import ROOT, fold_inputs
 
@@ -62,7 +66,10 @@ def checked_values(gp, table: pd.DataFrame, runs: pd.Series, k: int) -> dict:
 
 
 def fold_rows(task, data, tables, runs, fold_of, fold, n, k, settings) -> pd.DataFrame:
-    """The held-out tools of ``fold`` rated from each kind, with ``n`` candidates added."""
+    """The held-out tools of ``fold`` (``fold_of``: tool -> fold) rated from each kind's
+    candidates (``tables``, ``runs``: kind -> candidates, their trial-0 values) by checking
+    their ``k`` best-ranked, with ``n`` candidates added to the task function's rows; one row
+    per tool and kind (``settings``: steps, fit_size, seed, gp)."""
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of[t] != fold}
     test = sorted(set(labels.index) - train)
@@ -71,10 +78,8 @@ def fold_rows(task, data, tables, runs, fold_of, fold, n, k, settings) -> pd.Dat
     gp = fold_gp(data, tables, runs, gp_tools(data, test), n, settings)
     values = {kind: checked_values(gp, tables[kind][tables[kind].cloud.isin(labels.index)],
                                    runs[kind], k) for kind in tables}
-    known = [t for t in sorted(train) if t in values["web"]]
-    thresholds = calibrate_thresholds({t: [values["web"][t]] for t in known},
-                                      {t: int(labels[t]) for t in known},
-                                      steps=settings["steps"]).thresholds
+    thresholds = fold_thresholds(pd.Series(values["web"]), labels, sorted(train),
+                                 settings["steps"])
     return pd.DataFrame([{"task": task, "added": n, "fold": fold, "kind": kind, "tool": tool,
                           "truth": int(labels[tool]), "rating": rating, "constant": constant}
                          for kind in tables
@@ -105,9 +110,14 @@ def main():
     args = parser.parse_args()
     inputs = fold_inputs(args.fold_seed)
     p, learning = inputs.p, inputs.learning
+    tasks = args.tasks or p.tasks
+    unsupported = [t for t in tasks if learning.check_candidates[t] < 1
+                   or learning.check_trials[t] != 1]
+    if unsupported:
+        parser.error(f"{unsupported}: their check is not one run of at least one candidate")
     tables = {kind: load_scans(ROOT / getattr(p, key))[0] for kind, key in SCANS.items()}
     rows = []
-    for task in args.tasks or p.tasks:
+    for task in tasks:
         runs = {kind: candidate_runs(table, task, args.sim_dir / kind, p.workers,
                                      on_mismatch="raise") for kind, table in tables.items()}
         data = task_data(task, inputs.ptools, inputs.augmented, inputs.labels,

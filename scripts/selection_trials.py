@@ -16,7 +16,7 @@ compare with the stage's ``summary.csv`` and ``summary_kinect.csv``. A candidate
 p-tool the stage checked reuses its run.
 
     python -m scripts.selection_trials --work-dir /tmp/nearest --out rows.parquet
-    python -m scripts.selection_trials --work-dir /tmp/nearest --out rows.parquet \
+    python -m scripts.selection_trials --work-dir /tmp/nearest --out rows.parquet \\
         --tasks rolling_dough --fold-seed 1 --with-committed     # beside the stages' own
 
 ``--shares`` prints, per category, the share of candidates whose action part is a

@@ -581,11 +581,27 @@ def test_candidate_training_adds_only_training_clouds_candidates_of_both_kinds_w
 
 def test_other_splits_summary_scores_ours_and_the_constant_per_task_and_pooled_per_fold():
     from scripts.other_splits import summary
-    rows = pd.DataFrame({"kind": "web", "task": ["a", "a", "b", "b"], "fold": [0, 1, 0, 1],
-                         "truth": [1, 4, 1, 1], "ours": [1, 4, None, 1],
-                         "constant": [2, 2, 2, 2]})
+    rows = pd.DataFrame({"kind": "web", "task": ["a", "a", "a", "b", "b"],
+                         "fold": [0, 1, 1, 0, 1], "truth": [1, 4, 4, 1, 1],
+                         "ours": [1, 1, 4, None, 4], "constant": 2})
     table = summary(rows)
-    assert table.loc[("web", "a")].tolist() == [1.0, round((8 / 9 + 5 / 9) / 2, 4)]
-    # b's fold-0 tool was not assessed: rated 1, right
-    assert table.loc[("web", "b"), "ours"] == 1.0
-    assert table.loc[("web", "pooled"), "ours"] == 1.0
+    # a: folds 1 and 0.5 (not 2/3 over all its tools); b's unassessed tool is rated 1, right
+    assert table.loc[("web", "a"), "ours"] == 0.75 and table.loc[("web", "b"), "ours"] == 0.5
+    # pooled per fold: 1 and 1/3 (not 3/5 over all tools)
+    assert table.loc[("web", "pooled"), "ours"] == round((1 + 1 / 3) / 2, 4)
+    assert table.loc[("web", "a"), "constant"] == round((8 / 9 + 5 / 9) / 2, 4)
+
+
+def test_candidate_training_values_each_tool_by_the_best_run_of_its_k_best_ranked_candidates():
+    from ptool.geometry.ptool import VECTOR_NAMES
+    from scripts.candidate_training_trials import checked_values
+
+    class Ranked:                     # the task function's means: the table's column m
+        def predict(self, X):
+            return X[:, 0]
+    table = pd.DataFrame(0.0, index=range(4), columns=list(VECTOR_NAMES))
+    table[VECTOR_NAMES[0]] = [0.9, 0.8, 0.1, 0.5]
+    table["cloud"] = ["a", "a", "a", "b"]
+    runs = pd.Series([0.2, 0.6, 0.99, 0.3])          # a's best run is its worst-ranked
+    assert checked_values(Ranked(), table, runs, 2) == {"a": 0.6, "b": 0.3}
+    assert checked_values(Ranked(), table, runs, 3) == {"a": 0.99, "b": 0.3}
