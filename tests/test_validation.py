@@ -53,6 +53,10 @@ def test_fold_task_function_learns_only_from_training_tools():
     assert n == 3 + 2          # a_1's own p-tools and the two samples whose parents are both a_1
     _, n = fit_fold_gp(data, {"a_1"}, fit_size=4, seed=0, gp_params={"optimize": False})
     assert n == 4
+    extra = random_ptools(2, rng).assign(value=5.0)        # a trial's rows, after the subsample
+    _, n = fit_fold_gp(data, {"a_1"}, fit_size=4, seed=0, gp_params={"optimize": False},
+                       extra=extra)
+    assert n == 4 + 2
 
 
 def test_fold_metrics_score_every_method_and_pool_the_tasks():

@@ -151,13 +151,16 @@ def fold_baselines(task: str, by_tool: dict[str, np.ndarray], labels: pd.DataFra
 
 
 def fit_fold_gp(data: FoldData, train: set[str], fit_size: int, seed: int,
-                gp_params: dict) -> tuple[TaskFunction, int]:
+                gp_params: dict, extra: pd.DataFrame | None = None) -> tuple[TaskFunction, int]:
     """The task function of one fold and the number of p-tools it learnt from: the p-tools of
     the clouds in ``train`` (`gp_tools`) and the augmented p-tools both of whose parents are in
-    it, at most ``fit_size`` of them (`training_rows`, the learning stage's recipe)."""
+    it, at most ``fit_size`` of them (`training_rows`, the learning stage's recipe), then the
+    ``extra`` rows (a trial's; the same columns) after them."""
     own = data.ptools[data.ptools.cloud.isin(train)]
     aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
     rows = training_rows(own, aug, fit_size, seed)
+    if extra is not None:
+        rows = pd.concat([rows, extra[rows.columns]], ignore_index=True)
     X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     return TaskFunction(random_state=seed, **gp_params).fit(X, training_values(rows)), len(rows)
 
