@@ -22,11 +22,9 @@ from pathlib import Path
 import pandas as pd
 
 from ptool.evaluation.rating import constant_ratings
-from ptool.evaluation.scans import load_scans
 from ptool.learning.calibration import calibrate_thresholds, metric1
 from scripts.check_trials import candidate_runs, held_out_ratings
-from scripts.trial_inputs import ROOT, fold_inputs
-SCANS = {"web": "candidates_dir", "kinect": "kinect_candidates_dir"}   # kind -> params key
+from scripts.trial_inputs import fold_inputs
 ACTION_AXES = ("action_a1_m", "action_a2_m", "action_a3_m")
 THIN_M = 4e-3            # a half-extent thinner than this is blade-like
 
@@ -57,6 +55,11 @@ def fold_thresholds(values: pd.Series, labels: pd.Series, train: list, steps: in
                                 {t: int(labels[t]) for t in known}, steps=steps).thresholds
 
 
+def fold_constant(task: str, labels: pd.Series, train) -> int:
+    """The best constant rating of the ``train`` tools' labels (``labels``: tool -> rating)."""
+    return constant_ratings(pd.DataFrame({"task": task, "rating": labels[list(train)]}))[task]
+
+
 def fold_rows(task: str, fold: int, fold_of: dict, labels: pd.Series, best: dict,
               steps: int, own_kind: bool = False) -> pd.DataFrame:
     """The held-out tools of ``fold`` rated from each kind's best runs (``best``: kind ->
@@ -64,7 +67,7 @@ def fold_rows(task: str, fold: int, fold_of: dict, labels: pd.Series, best: dict
     kind's own values with ``own_kind``), and the training folds' constant rating
     (``labels``: tool -> rating)."""
     train = [t for t in labels.index if fold_of[t] != fold]
-    constant = constant_ratings(pd.DataFrame({"task": task, "rating": labels[train]}))[task]
+    constant = fold_constant(task, labels, train)
     test = sorted(t for t in labels.index if fold_of[t] == fold)
     rows = []
     for kind, values in best.items():
@@ -99,7 +102,7 @@ def main():
     inputs = fold_inputs(args.fold_seed)
     p, labels, fold_of = inputs.p, inputs.labels, inputs.fold_of
     steps = inputs.learning.threshold_steps
-    tables = {kind: load_scans(ROOT / getattr(p, key))[0] for kind, key in SCANS.items()}
+    tables = inputs.candidate_tables()
     rows, shapes = [], {}
     for task in args.tasks or p.tasks:
         runs = {kind: candidate_runs(table, task, args.sim_dir / kind, p.workers,

@@ -5,7 +5,7 @@ A fold's task function learns from ToolWeb's own p-tools and augmented ones, nev
 candidates automatic segmentation makes of a cloud or a scan, which are what it ranks. Here, for
 each ``--added`` n, n candidates drawn (seeded) from the training-fold tools' candidates of the
 clean clouds (candidates stage) and the simulated Kinect scans (kinect_candidates stage),
-pooled, are added to the fold's training set (`ptool.evaluation.validation.fit_fold_gp`'s rows),
+pooled, are added to the fold's training set (`ptool.evaluation.validation.fit_fold_gp`'s extra rows),
 each valued by its trial-0 run (kept in ``--sim-dir``/<kind>, resumable, shared with
 `scripts.candidate_physics`; a failed run at the score's floor). Held-out tools are rated from
 each kind by checking their ``learning.check_candidates`` best-ranked candidates (the best
@@ -24,16 +24,13 @@ which may bias the thresholds. Writes Metric 1 per task, kind and n over all hel
 import argparse
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from ptool.evaluation.scans import load_scans
-from ptool.evaluation.validation import fold_baselines, best_values, gp_tools, task_data
-from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.evaluation.validation import fit_fold_gp, gp_tools, task_data
 from ptool.learning.calibration import metric1
 from ptool.learning.gp import TaskFunction
-from ptool.learning.stage import KINDS, gp_settings, training_rows, training_values
-from scripts.candidate_physics import SCANS, fold_thresholds
+from ptool.learning.stage import gp_settings
+from scripts.candidate_physics import fold_constant, fold_thresholds
 from scripts.check_trials import candidate_runs, checked_winner, held_out_ratings, rankings
 from scripts.trial_inputs import ROOT, fold_inputs
 
@@ -47,16 +44,11 @@ def added_rows(tables: dict, runs: dict, clouds: set, n: int, seed: int) -> pd.D
 
 
 def fold_gp(data, tables: dict, runs: dict, clouds: set, n: int, settings: dict) -> TaskFunction:
-    """The fold's task function fitted on `training_rows` of ``clouds`` and ``n`` added
+    """The fold's task function fitted on ``clouds`` (`fit_fold_gp`) and ``n`` added
     candidates (`added_rows`)."""
-    own = data.ptools[data.ptools.cloud.isin(clouds)]
-    aug = data.augmented[data.augmented.cloud_a.isin(clouds) & data.augmented.cloud_b.isin(clouds)]
-    columns = KINDS + list(VECTOR_NAMES) + ["value"]
-    rows = pd.concat([training_rows(own, aug, settings["fit_size"], settings["seed"])[columns],
-                      added_rows(tables, runs, clouds, n, settings["seed"])[columns]],
-                     ignore_index=True)
-    X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
-    return TaskFunction(random_state=settings["seed"], **settings["gp"]).fit(X, training_values(rows))
+    extra = added_rows(tables, runs, clouds, n, settings["seed"])
+    return fit_fold_gp(data, clouds, settings["fit_size"], settings["seed"], settings["gp"],
+                       extra)[0]
 
 
 def checked_values(gp, table: pd.DataFrame, runs: pd.Series, k: int) -> dict:
@@ -73,8 +65,7 @@ def fold_rows(task, data, tables, runs, fold_of, fold, n, k, settings) -> pd.Dat
     labels = data.labels.set_index("tool")["rating"]
     train = {t for t in labels.index if fold_of[t] != fold}
     test = sorted(set(labels.index) - train)
-    _, constant = fold_baselines(task, best_values(data.ptools), data.labels, train,
-                                 settings["steps"])
+    constant = fold_constant(task, labels, sorted(train))
     gp = fold_gp(data, tables, runs, gp_tools(data, test), n, settings)
     values = {kind: checked_values(gp, tables[kind][tables[kind].cloud.isin(labels.index)],
                                    runs[kind], k) for kind in tables}
@@ -115,7 +106,7 @@ def main():
                    or learning.check_trials[t] != 1]
     if unsupported:
         parser.error(f"{unsupported}: their check is not one run of at least one candidate")
-    tables = {kind: load_scans(ROOT / getattr(p, key))[0] for kind, key in SCANS.items()}
+    tables = inputs.candidate_tables()
     rows = []
     for task in tasks:
         runs = {kind: candidate_runs(table, task, args.sim_dir / kind, p.workers,

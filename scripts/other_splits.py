@@ -14,10 +14,9 @@ out). Fold seed 0 is the stage's split and gives its ``ours`` and ``constant`` f
 """
 import pandas as pd
 
-from ptool.evaluation.scans import load_scans
 from ptool.learning.calibration import metric1
 from scripts.one_sided_trials import rate_tables, write_summary
-from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
+from scripts.trial_inputs import fold_inputs, trial_parser
 
 METHODS = ("ours", "constant")
 
@@ -38,10 +37,8 @@ def main():
     parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
     args = parser.parse_args()
     inputs = fold_inputs(args.fold_seed)
-    p = inputs.p
-    tables = {kind: load_scans(ROOT / stage)[0] for kind, stage in
-              (("web", p.candidates_dir), ("kinect", p.kinect_candidates_dir))}
-    write_summary(rate_tables(inputs, tables, args.work_dir, args.tasks), args, summary)
+    write_summary(rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks),
+                  args, summary)
 
 
 if __name__ == "__main__":

@@ -116,9 +116,7 @@ def main():
                 checks_by_key(stage, table, p.seed).to_parquet(own)
     rows = [rate_tables(inputs, tables, args.work_dir, args.tasks, "web_nearest")]
     if args.with_committed:
-        committed = {kind: load_scans(ROOT / stage)[0] for kind, stage in
-                     (("web", p.candidates_dir), ("kinect", p.kinect_candidates_dir))}
-        rows.append(rate_tables(inputs, committed, args.work_dir, args.tasks))
+        rows.append(rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks))
     write_summary(pd.concat(rows, ignore_index=True), args)
 
 

@@ -7,6 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from ptool.data.labels import load_labels
+from ptool.evaluation.scans import load_scans
 from ptool.evaluation.validation import grouped_folds
 from ptool.learning.stage import load_checks
 from ptool.pipeline.params import load_params
@@ -38,6 +39,12 @@ class FoldInputs:
     ptools: pd.DataFrame
     augmented: pd.DataFrame
     fold_of: dict
+
+    def candidate_tables(self) -> dict:
+        """The candidates stage's and the kinect_candidates stage's candidate tables (kind ->
+        table: ``web``, clean clouds; ``kinect``, simulated Kinect scans)."""
+        return {"web": load_scans(ROOT / self.p.candidates_dir)[0],
+                "kinect": load_scans(ROOT / self.p.kinect_candidates_dir)[0]}
 
     def stage_checks(self, task: str, kind: str, table: pd.DataFrame) -> dict:
         """The checks the validate stage ran of ``table``'s rows for ``task`` from clouds of
