@@ -609,3 +609,18 @@ def test_candidate_training_values_each_tool_by_the_best_run_of_its_k_best_ranke
     runs = pd.Series([0.2, 0.6, 0.99, 0.3])          # a's best run is its worst-ranked
     assert checked_values(Ranked(), table, runs, 2) == {"a": 0.6, "b": 0.3}
     assert checked_values(Ranked(), table, runs, 3) == {"a": 0.99, "b": 0.3}
+
+
+def test_conditioned_task_function_keeps_its_hyperparameters_and_learns_every_row():
+    from ptool.learning.gp import TaskFunction
+    from scripts.conditioned_trials import condition
+    rng = np.random.default_rng(0)
+    X = rng.random((60, 2))
+    y = np.sin(6 * X[:, 0]) + X[:, 1]
+    gp = TaskFunction(random_state=0, max_iter=50).fit(X[:20], y[:20])
+    theta, before = gp.theta_.copy(), gp.predict(X[20:])
+    same = condition(TaskFunction(random_state=0, max_iter=50).fit(X[:20], y[:20]), X[:20], y[:20])
+    assert np.allclose(same.predict(X[20:]), before)
+    condition(gp, X, y)
+    assert np.array_equal(gp.theta_, theta) and len(gp.y_train_) == 60
+    assert np.abs(gp.predict(X[20:]) - y[20:]).mean() < np.abs(before - y[20:]).mean()
