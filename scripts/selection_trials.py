@@ -32,6 +32,7 @@ import ptool.geometry.fitting as fitting
 from ptool.data.labels import category
 from ptool.evaluation.scans import assess_clouds, load_scans, save_scans
 from ptool.learning.stage import ptool_keys
+from ptool.pipeline.params import load_params
 from scripts.one_sided_trials import rate_tables, write_summary
 from scripts.trial_inputs import ROOT, fold_inputs, trial_parser
 
@@ -90,15 +91,16 @@ def main():
     parser.add_argument("--with-committed", action="store_true", help="also rate the stages' "
                         "own candidates (kinds web, kinect) in the same folds")
     args = parser.parse_args()
-    inputs = fold_inputs(args.fold_seed)
-    p = inputs.p
     if args.shares:
+        p = load_params("validate", ROOT / "params.yaml")
         print(open_shares({f"{kind}_{name}": load_scans(folder)[0]
                            for kind, stage in (("web", p.candidates_dir),
                                                ("kinect", p.kinect_candidates_dir))
                            for name, folder in (("committed", ROOT / stage),
                                                 ("nearest", args.work_dir / kind))}).to_string())
         return
+    inputs = fold_inputs(args.fold_seed)
+    p = inputs.p
     masses = inputs.labels.groupby("tool").mass_kg.first()
     scans_dir = ROOT / p.kinect_candidates_dir / "clouds"
     sources = {"web": {t: (ROOT / p.raw_dir / "toolweb" / f"{t}.ply", m) for t, m in masses.items()},

@@ -613,7 +613,7 @@ def test_candidate_training_values_each_tool_by_the_best_run_of_its_k_best_ranke
 
 def test_conditioned_task_function_keeps_its_hyperparameters_and_learns_every_row():
     from ptool.learning.gp import TaskFunction
-    from scripts.conditioned_trials import condition
+    from scripts.task_function_trials import condition
     rng = np.random.default_rng(0)
     X = rng.random((60, 2))
     y = np.sin(6 * X[:, 0]) + X[:, 1]
@@ -624,3 +624,17 @@ def test_conditioned_task_function_keeps_its_hyperparameters_and_learns_every_ro
     condition(gp, X, y)
     assert np.array_equal(gp.theta_, theta) and len(gp.y_train_) == 60
     assert np.abs(gp.predict(X[20:]) - y[20:]).mean() < np.abs(before - y[20:]).mean()
+
+
+def test_floor_trials_replace_only_the_named_tasks_floors_and_refuse_unknown_tasks():
+    import dataclasses
+    from ptool.errors import PtoolError
+    from scripts.task_function_trials import with_floors
+    Learning = dataclasses.make_dataclass("Learning", ["length_scale_floor"], frozen=True)
+    Inputs = dataclasses.make_dataclass("Inputs", ["learning"], frozen=True)
+    inputs = Inputs(Learning({"a": 3.0, "b": 0.01}))
+    assert with_floors(inputs, ["b=3", "a=10"]).learning.length_scale_floor == {"a": 10.0, "b": 3.0}
+    assert inputs.learning.length_scale_floor == {"a": 3.0, "b": 0.01}
+    for bad in (["c=3"], ["a"], ["a="]):
+        with pytest.raises(PtoolError):
+            with_floors(inputs, bad)

@@ -1,0 +1,95 @@
+"""Trials of the fold task functions (ToolWeb only, never a test set): the validate stage's
+folds, candidates, checks, thresholds and seeds (`scripts.one_sided_trials.rate_tables`), with
+each fold's task function fitted another way.
+
+``--conditioned`` (stop 46): the stage's fold task function learns its hyperparameters and its
+posterior from a seeded `learning.fit_size` (2000) of the fold's training rows (its clouds' own
+p-tools and the augmented ones both of whose parents are among them; about 7700). Here it keeps
+the committed fit's hyperparameters and standardisation and is then conditioned on every one
+of those rows (one Cholesky factorisation, no re-optimisation).
+
+``--floors TASK=F ...`` (stop 46): the named tasks' length-scale floors (`learning.length_scale_floor`,
+in standard deviations of each input) replaced, the fold task functions fitted again with them.
+
+The printed table is `scripts.other_splits.summary`'s: Metric 1 of ours and the constant per
+kind and task, mean over folds.
+
+    python -m scripts.task_function_trials --conditioned --fold-seed 0 --work-dir /tmp/cond0 \\
+        --out rows.parquet --summary reports/validation/trials_conditioned_seed0.csv
+    python -m scripts.task_function_trials --floors lifting_pancake=3 rolling_dough=10 ...
+"""
+import dataclasses
+from contextlib import contextmanager, nullcontext
+
+import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
+import numpy as np
+
+import ptool.evaluation.validation as validation
+from ptool.errors import PtoolError
+from ptool.geometry.ptool import VECTOR_NAMES
+from ptool.learning.gp import TaskFunction
+from ptool.learning.stage import training_rows, training_values
+from scripts.one_sided_trials import rate_tables, write_summary
+from scripts.other_splits import summary
+from scripts.trial_inputs import fold_inputs, trial_parser
+
+committed_fit = validation.fit_fold_gp
+
+
+def condition(gp: TaskFunction, X: np.ndarray, y: np.ndarray) -> TaskFunction:
+    """``gp`` with its fitted hyperparameters and standardisation kept and its posterior
+    conditioned on (n, d) ``X`` and (n,) ``y`` instead of its own training set."""
+    Xs = (np.asarray(X, dtype=np.float64) - gp.x_mean_) / gp.x_scale_
+    ys = (np.asarray(y, dtype=np.float64) - gp.y_mean_) / gp.y_scale_
+    gp._set_training(Xs, ys, gp.theta_)
+    return gp
+
+
+def conditioned_fit(data, train, fit_size, seed, gp_params, extra=None):
+    """`validation.fit_fold_gp`, then conditioned on every training row of the fold."""
+    gp, _ = committed_fit(data, train, fit_size, seed, gp_params, extra)
+    own = data.ptools[data.ptools.cloud.isin(train)]
+    aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
+    rows = training_rows(own, aug, len(own) + len(aug), seed)
+    X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
+    return condition(gp, X, training_values(rows)), len(rows)
+
+
+@contextmanager
+def conditioned_folds():
+    """The validate stage's folds with `conditioned_fit` as their task functions' fit."""
+    validation.fit_fold_gp = conditioned_fit
+    try:
+        yield
+    finally:
+        validation.fit_fold_gp = committed_fit
+
+
+def with_floors(inputs, pairs: list[str]):
+    """``inputs`` with the length-scale floors of ``pairs`` ("task=floor") replaced."""
+    floors = dict(inputs.learning.length_scale_floor)
+    for pair in pairs:
+        task, _, value = pair.partition("=")
+        if task not in floors or not value:
+            raise PtoolError(f"--floors takes TASK=FLOOR with a task of {sorted(floors)}; got {pair!r}")
+        floors[task] = float(value)
+    return dataclasses.replace(inputs, learning=dataclasses.replace(
+        inputs.learning, length_scale_floor=floors))
+
+
+def main():
+    parser = trial_parser(__doc__, "folder that keeps the checks the stage did not run")
+    parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
+    parser.add_argument("--conditioned", action="store_true",
+                        help="condition each fold's task function on every training row")
+    parser.add_argument("--floors", nargs="+", default=[], metavar="TASK=FLOOR",
+                        help="length-scale floors to use instead of params.yaml's")
+    args = parser.parse_args()
+    inputs = with_floors(fold_inputs(args.fold_seed), args.floors)
+    with conditioned_folds() if args.conditioned else nullcontext():
+        rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
+    write_summary(rows, args, summary)
+
+
+if __name__ == "__main__":
+    main()
