@@ -8,6 +8,11 @@ p-tools and the augmented ones both of whose parents are among them; about 7700)
 the committed fit's hyperparameters and standardisation and is then conditioned on every one
 of those rows (one Cholesky factorisation, no re-optimisation).
 
+``--two-part`` (stop 46): failures modelled apart from values. On the stage's subsample, one
+task function learns the values of the rows that did not fail every run, another whether a
+row did (1) or not (0); a candidate is ranked by ``clip(p, 0, 1) * value`` (a failure scores
+the floor, 0). For the tasks whose p-tools often fail (rolling, cutting); use ``--tasks``.
+
 ``--floors TASK=F ...`` (stop 46): the named tasks' length-scale floors (`learning.length_scale_floor`,
 in standard deviations of each input) replaced, the fold task functions fitted again with them.
 
@@ -16,6 +21,7 @@ kind and task, mean over folds.
 
     python -m scripts.task_function_trials --conditioned --fold-seed 0 --work-dir /tmp/cond0 \\
         --out rows.parquet --summary reports/validation/trials_conditioned_seed0.csv
+    python -m scripts.task_function_trials --two-part --tasks rolling_dough cutting_lasagna ...
     python -m scripts.task_function_trials --floors lifting_pancake=3 rolling_dough=10 ...
 """
 import dataclasses
@@ -28,7 +34,7 @@ import ptool.evaluation.validation as validation
 from ptool.errors import PtoolError
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.gp import TaskFunction
-from ptool.learning.stage import training_rows, training_values
+from ptool.learning.stage import FAILED_VALUE, training_rows, training_values
 from scripts.one_sided_trials import rate_tables, write_summary
 from scripts.other_splits import summary
 from scripts.trial_inputs import fold_inputs, trial_parser
@@ -55,10 +61,38 @@ def conditioned_fit(data, train, fit_size, seed, gp_params, extra=None):
     return condition(gp, X, training_values(rows)), len(rows)
 
 
+class TwoPartFunction:
+    """A task function in two parts: ``succeeds`` (whether a p-tool's runs do not all fail,
+    0 or 1) and ``value`` (its value where they do not); `predict` gives their expectation,
+    a failure at `FAILED_VALUE`, and the value part's std."""
+
+    def __init__(self, succeeds: TaskFunction, value: TaskFunction):
+        self.succeeds, self.value = succeeds, value
+
+    def predict(self, X, return_std=False):
+        """(n,) expected values of (n, 21) ``X`` (and the value part's (n,) std)."""
+        p = np.clip(self.succeeds.predict(X), 0.0, 1.0)
+        value = self.value.predict(X, return_std)
+        mean = p * (value[0] if return_std else value) + (1 - p) * FAILED_VALUE
+        return (mean, value[1]) if return_std else mean
+
+
+def two_part_fit(data, train, fit_size, seed, gp_params, extra=None):
+    """A `TwoPartFunction` learnt from the rows `validation.fit_fold_gp` learns from."""
+    own = data.ptools[data.ptools.cloud.isin(train)]
+    aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
+    rows = training_rows(own, aug, fit_size, seed)
+    X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
+    ok = rows["value"].notna().to_numpy()
+    succeeds = TaskFunction(random_state=seed, **gp_params).fit(X, ok.astype(np.float64))
+    value = TaskFunction(random_state=seed, **gp_params).fit(X[ok], rows["value"].to_numpy()[ok])
+    return TwoPartFunction(succeeds, value), len(rows)
+
+
 @contextmanager
-def conditioned_folds():
-    """The validate stage's folds with `conditioned_fit` as their task functions' fit."""
-    validation.fit_fold_gp = conditioned_fit
+def fitted_by(fit):
+    """The validate stage's folds with ``fit`` as their task functions' fit."""
+    validation.fit_fold_gp = fit
     try:
         yield
     finally:
@@ -82,11 +116,14 @@ def main():
     parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
     parser.add_argument("--conditioned", action="store_true",
                         help="condition each fold's task function on every training row")
+    parser.add_argument("--two-part", action="store_true",
+                        help="model failures apart from values (TwoPartFunction)")
     parser.add_argument("--floors", nargs="+", default=[], metavar="TASK=FLOOR",
                         help="length-scale floors to use instead of params.yaml's")
     args = parser.parse_args()
     inputs = with_floors(fold_inputs(args.fold_seed), args.floors)
-    with conditioned_folds() if args.conditioned else nullcontext():
+    fit = conditioned_fit if args.conditioned else two_part_fit if args.two_part else None
+    with fitted_by(fit) if fit else nullcontext():
         rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
     write_summary(rows, args, summary)
 

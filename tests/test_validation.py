@@ -638,3 +638,26 @@ def test_floor_trials_replace_only_the_named_tasks_floors_and_refuse_unknown_tas
     for bad in (["c=3"], ["a"], ["a="]):
         with pytest.raises(PtoolError):
             with_floors(inputs, bad)
+
+
+def test_two_part_task_function_expects_a_failure_at_the_floor_and_learns_values_apart():
+    from scripts.task_function_trials import TwoPartFunction, two_part_fit
+
+    class Column:                     # a part whose prediction is one input column
+        def __init__(self, j):
+            self.j = j
+
+        def predict(self, X, return_std=False):
+            return (X[:, self.j], X[:, 2]) if return_std else X[:, self.j]
+    X = np.array([[1.5, 4.0, 0.1], [0.5, 4.0, 0.2], [-0.2, 4.0, 0.3]])
+    two = TwoPartFunction(Column(0), Column(1))
+    assert np.allclose(two.predict(X), [4.0, 2.0, 0.0])        # p clipped to [0, 1]
+    assert np.allclose(two.predict(X, return_std=True)[1], [0.1, 0.2, 0.3])
+    rng = np.random.default_rng(0)
+    ptools = random_ptools(40, rng).assign(cloud=[f"a_{i % 4}" for i in range(40)])
+    ptools["value"] = np.where(np.arange(40) % 3 == 0, np.nan, 5.0 + rng.random(40))
+    augmented = ptools.iloc[:0].assign(cloud_a=[], cloud_b=[])
+    data = FoldData(ptools, augmented, pd.DataFrame(columns=["tool", "rating"]))
+    gp, n = two_part_fit(data, {"a_0", "a_1", "a_2", "a_3"}, 2000, 0, {"max_iter": 30})
+    assert n == 40 and len(gp.value.y_train_) == 26            # values of the 26 that ran
+    assert len(gp.succeeds.y_train_) == 40 and gp.succeeds.y_mean_ == 26 / 40  # 1 if it ran
