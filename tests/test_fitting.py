@@ -143,3 +143,10 @@ def test_analytic_jacobian_matches_finite_differences(kind, theta):
          - fitting._model(theta - step * e, points, frame, kind)[0]) / (2 * step)
         for e in np.eye(len(theta))])
     assert_allclose(jac, numeric, rtol=1e-5, atol=1e-6 * np.abs(numeric).max())
+
+
+def test_fit_selection_keeps_the_nearest_usable_fit_within_the_tolerance(monkeypatch):
+    fits = [("a", 1.0, 0.5), ("b", 1.05, 0.2), ("c", 1.5, 0.1), ("d", float("inf"), 0.0)]
+    assert fitting.selected(fits, 1.0)[0] == "b"           # c is beyond 1.1 x the lowest
+    monkeypatch.setattr(fitting, "SELECT_TOLERANCE", float("inf"))
+    assert fitting.selected(fits, 1.0)[0] == "c"           # d's error is infinite: unusable

@@ -470,5 +470,13 @@ def fit_superquadric(points: np.ndarray, kinds: tuple[str, ...] = KINDS, seed: i
     if not np.isfinite(lowest):
         return FitResult(fits[0][0], lowest, "fit error is infinite: some point is more than "
                          f"{MAX_FIT_DISTANCE_M} m from the fitted surface or vice versa")
-    sq, error, _ = min((f for f in fits if f[1] <= SELECT_TOLERANCE * lowest), key=lambda f: f[2])
+    sq, error, _ = selected(fits, lowest)
     return FitResult(sq, error)
+
+
+def selected(fits: list[tuple], lowest: float) -> tuple:
+    """The one of ``fits`` (part, fit error, mean distance to the points) kept: the nearest the
+    points among those whose error is finite and within `SELECT_TOLERANCE` of the ``lowest``
+    (finite) one, whatever the tolerance (an infinite one keeps every usable fit)."""
+    usable = [f for f in fits if np.isfinite(f[1]) and f[1] <= SELECT_TOLERANCE * lowest]
+    return min(usable, key=lambda f: f[2])
