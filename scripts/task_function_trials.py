@@ -4,7 +4,7 @@ each fold's task function fitted another way.
 
 ``--conditioned`` (stop 46): the stage's fold task function learns its hyperparameters and its
 posterior from a seeded `learning.fit_size` (2000) of the fold's training rows (its clouds' own
-p-tools and the augmented ones both of whose parents are among them; about 7700). Here it keeps
+p-tools and the augmented ones both of whose parents are among them; 3000-5600). Here it keeps
 the committed fit's hyperparameters and standardisation and is then conditioned on every one
 of those rows (one Cholesky factorisation, no re-optimisation).
 
@@ -51,9 +51,16 @@ def condition(gp: TaskFunction, X: np.ndarray, y: np.ndarray) -> TaskFunction:
     return gp
 
 
+def no_extra(extra) -> None:
+    """`PtoolError` when a trial's extra rows are given: these fits replace the rows."""
+    if extra is not None:
+        raise PtoolError("this fit learns from the fold's own rows; it takes no extra rows")
+
+
 def conditioned_fit(data, train, fit_size, seed, gp_params, extra=None):
     """`validation.fit_fold_gp`, then conditioned on every training row of the fold."""
-    gp, _ = committed_fit(data, train, fit_size, seed, gp_params, extra)
+    no_extra(extra)
+    gp, _ = committed_fit(data, train, fit_size, seed, gp_params)
     own = data.ptools[data.ptools.cloud.isin(train)]
     aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
     rows = training_rows(own, aug, len(own) + len(aug), seed)
@@ -79,6 +86,7 @@ class TwoPartFunction:
 
 def two_part_fit(data, train, fit_size, seed, gp_params, extra=None):
     """A `TwoPartFunction` learnt from the rows `validation.fit_fold_gp` learns from."""
+    no_extra(extra)
     own = data.ptools[data.ptools.cloud.isin(train)]
     aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
     rows = training_rows(own, aug, fit_size, seed)
@@ -99,14 +107,22 @@ def fitted_by(fit):
         validation.fit_fold_gp = committed_fit
 
 
+def floor_of(pair: str, tasks) -> tuple[str, float]:
+    """(task, floor) from "task=floor", the task one of ``tasks``; `PtoolError` otherwise."""
+    task, _, value = pair.partition("=")
+    try:
+        if task in tasks:
+            return task, float(value)
+    except ValueError:
+        pass
+    raise PtoolError(f"--floors takes TASK=FLOOR, a task of {sorted(tasks)} and a number; "
+                     f"got {pair!r}")
+
+
 def with_floors(inputs, pairs: list[str]):
     """``inputs`` with the length-scale floors of ``pairs`` ("task=floor") replaced."""
     floors = dict(inputs.learning.length_scale_floor)
-    for pair in pairs:
-        task, _, value = pair.partition("=")
-        if task not in floors or not value:
-            raise PtoolError(f"--floors takes TASK=FLOOR with a task of {sorted(floors)}; got {pair!r}")
-        floors[task] = float(value)
+    floors.update(floor_of(pair, set(floors)) for pair in pairs)
     return dataclasses.replace(inputs, learning=dataclasses.replace(
         inputs.learning, length_scale_floor=floors))
 
@@ -114,10 +130,11 @@ def with_floors(inputs, pairs: list[str]):
 def main():
     parser = trial_parser(__doc__, "folder that keeps the checks the stage did not run")
     parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
-    parser.add_argument("--conditioned", action="store_true",
-                        help="condition each fold's task function on every training row")
-    parser.add_argument("--two-part", action="store_true",
-                        help="model failures apart from values (TwoPartFunction)")
+    fits = parser.add_mutually_exclusive_group()
+    fits.add_argument("--conditioned", action="store_true",
+                      help="condition each fold's task function on every training row")
+    fits.add_argument("--two-part", action="store_true",
+                      help="model failures apart from values (TwoPartFunction)")
     parser.add_argument("--floors", nargs="+", default=[], metavar="TASK=FLOOR",
                         help="length-scale floors to use instead of params.yaml's")
     args = parser.parse_args()

@@ -622,7 +622,9 @@ def test_conditioned_task_function_keeps_its_hyperparameters_and_learns_every_ro
     same = condition(TaskFunction(random_state=0, max_iter=50).fit(X[:20], y[:20]), X[:20], y[:20])
     assert np.allclose(same.predict(X[20:]), before)
     condition(gp, X, y)
-    assert np.array_equal(gp.theta_, theta) and len(gp.y_train_) == 60
+    refitted = TaskFunction(random_state=0, max_iter=50).fit(X, y)
+    assert len(gp.y_train_) == 60 and not np.allclose(refitted.theta_, theta)
+    assert np.array_equal(gp.theta_, theta)                    # kept, not fitted again
     assert np.abs(gp.predict(X[20:]) - y[20:]).mean() < np.abs(before - y[20:]).mean()
 
 
@@ -635,12 +637,13 @@ def test_floor_trials_replace_only_the_named_tasks_floors_and_refuse_unknown_tas
     inputs = Inputs(Learning({"a": 3.0, "b": 0.01}))
     assert with_floors(inputs, ["b=3", "a=10"]).learning.length_scale_floor == {"a": 10.0, "b": 3.0}
     assert inputs.learning.length_scale_floor == {"a": 3.0, "b": 0.01}
-    for bad in (["c=3"], ["a"], ["a="]):
+    for bad in (["c=3"], ["a"], ["a="], ["a=x"]):
         with pytest.raises(PtoolError):
             with_floors(inputs, bad)
 
 
 def test_two_part_task_function_expects_a_failure_at_the_floor_and_learns_values_apart():
+    from ptool.errors import PtoolError
     from scripts.task_function_trials import TwoPartFunction, two_part_fit
 
     class Column:                     # a part whose prediction is one input column
@@ -658,6 +661,12 @@ def test_two_part_task_function_expects_a_failure_at_the_floor_and_learns_values
     ptools["value"] = np.where(np.arange(40) % 3 == 0, np.nan, 5.0 + rng.random(40))
     augmented = ptools.iloc[:0].assign(cloud_a=[], cloud_b=[])
     data = FoldData(ptools, augmented, pd.DataFrame(columns=["tool", "rating"]))
-    gp, n = two_part_fit(data, {"a_0", "a_1", "a_2", "a_3"}, 2000, 0, {"max_iter": 30})
-    assert n == 40 and len(gp.value.y_train_) == 26            # values of the 26 that ran
-    assert len(gp.succeeds.y_train_) == 40 and gp.succeeds.y_mean_ == 26 / 40  # 1 if it ran
+    train = {"a_0", "a_1", "a_2", "a_3"}
+    gp, n = two_part_fit(data, train, 30, 0, {"max_iter": 30})
+    committed, _ = fit_fold_gp(data, train, 30, 0, {"max_iter": 30})
+    assert n == 30 and np.allclose(gp.succeeds.X_train_, committed.X_train_)   # the same rows
+    ran = training_rows(ptools, augmented, 30, 0).value.notna().to_numpy()
+    assert len(gp.value.y_train_) == ran.sum() < 30                # the values of those that ran
+    assert gp.succeeds.y_mean_ == ran.mean()                       # 1 if it ran, else 0
+    with pytest.raises(PtoolError):
+        two_part_fit(data, train, 30, 0, {"max_iter": 30}, extra=ptools)
