@@ -670,3 +670,18 @@ def test_two_part_task_function_expects_a_failure_at_the_floor_and_learns_values
     assert gp.succeeds.y_mean_ == ran.mean()                       # 1 if it ran, else 0
     with pytest.raises(PtoolError):
         two_part_fit(data, train, 30, 0, {"max_iter": 30}, extra=ptools)
+
+
+def test_category_losses_split_each_tasks_metric1_shortfall_by_category():
+    from ptool.learning.calibration import metric1
+    from scripts.loss_by_category import category_losses
+    rows = pd.DataFrame({"task": ["a"] * 4 + ["b"] * 2, "category": ["x", "x", "y", "y", "x", "z"],
+                         "truth": [4, 1, 2, 3, 1, 2], "ours": [1, 1, None, 3, 2, 2],
+                         "constant": 2, "physics": [4, 2, 2, 3, 1, 1]})
+    table = category_losses(rows)
+    assert table.loc[("a", "x"), "loss_ours"] == round(9 / 9 / 4, 4)     # 4 rated 1
+    assert table.loc[("a", "y"), "loss_ours"] == round(1 / 9 / 4, 4)     # unrated counts as 1
+    a = table.loc["a"]
+    assert abs(a.loss_ours.sum() - (1 - metric1([1, 1, 1, 3], [4, 1, 2, 3]))) < 1e-4
+    assert list(a.index) == ["x", "y"] and a.tools.tolist() == [2, 2]   # largest loss first
+    assert table.loc[("b", "z"), "loss_physics"] == round(1 / 9 / 2, 4)
