@@ -22,7 +22,7 @@ def category_losses(rows: pd.DataFrame) -> pd.DataFrame:
     """Per task and category of ``rows`` (the validate stage's ratings: task, category, truth
     and each of `METHODS`; an unrated tool counts as rated 1, as in the stage): its tools, their
     mean label and each method's mean rating and share of the task's Metric 1 shortfall (the
-    shares of a task sum to 1 - its Metric 1 over all its held-out tools)."""
+    shares of a task sum to 1 - its Metric 1 over all its held-out tools, to rounding)."""
     rows = rows.assign(**{m: rows[m].fillna(1) for m in METHODS})
     tools = rows.groupby("task").size()
     loss = {f"loss_{m}": (rows[m] - rows.truth) ** 2 / 9 / rows.task.map(tools) for m in METHODS}

@@ -111,11 +111,12 @@ def floor_of(pair: str, tasks) -> tuple[str, float]:
     """(task, floor) from "task=floor", the task one of ``tasks``; `PtoolError` otherwise."""
     task, _, value = pair.partition("=")
     try:
-        if task in tasks:
-            return task, float(value)
+        floor = float(value)
     except ValueError:
-        pass
-    raise PtoolError(f"--floors takes TASK=FLOOR, a task of {sorted(tasks)} and a number; "
+        floor = float("nan")
+    if task in tasks and np.isfinite(floor) and floor > 0:
+        return task, floor
+    raise PtoolError(f"--floors takes TASK=FLOOR, a task of {sorted(tasks)} and a number > 0; "
                      f"got {pair!r}")
 
 

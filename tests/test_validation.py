@@ -637,7 +637,7 @@ def test_floor_trials_replace_only_the_named_tasks_floors_and_refuse_unknown_tas
     inputs = Inputs(Learning({"a": 3.0, "b": 0.01}))
     assert with_floors(inputs, ["b=3", "a=10"]).learning.length_scale_floor == {"a": 10.0, "b": 3.0}
     assert inputs.learning.length_scale_floor == {"a": 3.0, "b": 0.01}
-    for bad in (["c=3"], ["a"], ["a="], ["a=x"]):
+    for bad in (["c=3"], ["a"], ["a="], ["a=x"], ["a=nan"], ["a=inf"], ["a=-1"], ["a=0"]):
         with pytest.raises(PtoolError):
             with_floors(inputs, bad)
 
@@ -675,13 +675,13 @@ def test_two_part_task_function_expects_a_failure_at_the_floor_and_learns_values
 def test_category_losses_split_each_tasks_metric1_shortfall_by_category():
     from ptool.learning.calibration import metric1
     from scripts.loss_by_category import category_losses
-    rows = pd.DataFrame({"task": ["a"] * 4 + ["b"] * 2, "category": ["x", "x", "y", "y", "x", "z"],
+    rows = pd.DataFrame({"task": ["a"] * 4 + ["b"] * 2, "category": ["y", "y", "x", "x", "x", "z"],
                          "truth": [4, 1, 2, 3, 1, 2], "ours": [1, 1, None, 3, 2, 2],
                          "constant": 2, "physics": [4, 2, 2, 3, 1, 1]})
     table = category_losses(rows)
-    assert table.loc[("a", "x"), "loss_ours"] == round(9 / 9 / 4, 4)     # 4 rated 1
-    assert table.loc[("a", "y"), "loss_ours"] == round(1 / 9 / 4, 4)     # unrated counts as 1
+    assert table.loc[("a", "y"), "loss_ours"] == round(9 / 9 / 4, 4)     # 4 rated 1
+    assert table.loc[("a", "x"), "loss_ours"] == round(1 / 9 / 4, 4)     # unrated counts as 1
     a = table.loc["a"]
     assert abs(a.loss_ours.sum() - (1 - metric1([1, 1, 1, 3], [4, 1, 2, 3]))) < 1e-4
-    assert list(a.index) == ["x", "y"] and a.tools.tolist() == [2, 2]   # largest loss first
+    assert list(a.index) == ["y", "x"] and a.tools.tolist() == [2, 2]   # largest loss first
     assert table.loc[("b", "z"), "loss_physics"] == round(1 / 9 / 2, 4)
