@@ -685,3 +685,18 @@ def test_category_losses_split_each_tasks_metric1_shortfall_by_category():
     assert abs(a.loss_ours.sum() - (1 - metric1([1, 1, 1, 3], [4, 1, 2, 3]))) < 1e-4
     assert list(a.index) == ["y", "x"] and a.tools.tolist() == [2, 2]   # largest loss first
     assert table.loc[("b", "z"), "loss_physics"] == round(1 / 9 / 2, 4)
+
+
+def test_ordinal_ratings_are_the_least_expected_squared_error_or_the_best_constant():
+    from ptool.learning.calibration import ratings_from_thresholds
+    from scripts.ordinal_trials import expected_rating, fit_ordinal, ordinal_thresholds
+    rng = np.random.default_rng(0)
+    truth = rng.integers(1, 5, 400)
+    values = truth + rng.normal(0, 0.5, 400)
+    thresholds = ordinal_thresholds(values, truth)
+    assert np.all(np.abs(np.array(thresholds) - [1.5, 2.5, 3.5]) < 0.3)
+    z = (values - values.mean()) / values.std()
+    rated = ratings_from_thresholds(values, thresholds)
+    assert np.mean(rated == np.rint(expected_rating(fit_ordinal(z, truth), z))) > 0.99
+    flat = ordinal_thresholds(rng.random(60), np.r_[np.full(40, 2), np.full(20, 3)])
+    assert set(ratings_from_thresholds(rng.random(100) * 10 - 5, flat)) == {2}   # the constant
