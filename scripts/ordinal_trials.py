@@ -29,7 +29,7 @@ from scripts.other_splits import summary
 from scripts.trial_inputs import fold_inputs, trial_parser
 
 committed_calibration = validation.chain_calibration
-PENALTY = 0.01      # L2 on beta and the thetas: finite when the values separate the labels
+PENALTY = 0.01      # L2 on beta and theta_1: finite when the values separate the labels
 Z_RANGE = 50.0      # standardised values searched for the thresholds
 BEYOND = 1e300      # a threshold no value reaches (thresholds must be finite)
 

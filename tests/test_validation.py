@@ -700,3 +700,16 @@ def test_ordinal_ratings_are_the_least_expected_squared_error_or_the_best_consta
     assert np.mean(rated == np.rint(expected_rating(fit_ordinal(z, truth), z))) > 0.99
     flat = ordinal_thresholds(rng.random(60), np.r_[np.full(40, 2), np.full(20, 3)])
     assert set(ratings_from_thresholds(rng.random(100) * 10 - 5, flat)) == {2}   # the constant
+
+
+def test_ordinal_ratings_fall_back_to_the_constant_and_leave_unreached_ratings_out(monkeypatch):
+    import scripts.ordinal_trials as ordinal
+    values, truth = np.linspace(0, 1, 9), np.array([1, 1, 1, 1, 2, 2, 2, 1, 1])
+    def model(beta, theta1, gap2, gap3):
+        monkeypatch.setattr(ordinal, "fit_ordinal", lambda z, r: np.array([beta, theta1, gap2, gap3]))
+        return ordinal.ordinal_thresholds(values, truth)
+    B = ordinal.BEYOND
+    assert model(-1.0, 0.0, 0.0, 0.0) == (B, B, B)     # no positive slope: the constant, 1
+    assert model(5.0, -50.0, 0.0, 0.0) == (B, B, B)    # rates every tool 4, worse than constant 1
+    a, b, c = model(2.0, 0.0, np.log(3.0), np.log(300.0))   # E[r] never reaches 3.5
+    assert -B < a < b < B and c == B
