@@ -15,7 +15,7 @@ constant rating, the constant rates. Everything else is the validate stage's
         --summary reports/validation/trials_ordinal_seed0.csv
 """
 import dataclasses
-from contextlib import contextmanager
+from unittest import mock
 
 import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
 import numpy as np
@@ -34,18 +34,22 @@ Z_RANGE = 50.0      # standardised values searched for the thresholds
 BEYOND = 1e300      # a threshold no value reaches (thresholds must be finite)
 
 
+def cumulative(params: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """P(r <= j | z) (n, 3), j = 1..3, under the cumulative-logit ``params`` (beta, theta_1,
+    log gaps theta_2 - theta_1 and theta_3 - theta_2) for (n,) standardised values ``z``."""
+    thetas = np.cumsum([params[1], np.exp(params[2]), np.exp(params[3])])
+    return expit(thetas[None, :] - params[0] * np.asarray(z)[:, None])
+
+
 def expected_rating(params: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """E[r | z] (n,) under the cumulative-logit ``params`` (beta, theta_1, log gaps 2..3)."""
-    beta, thetas = params[0], np.cumsum([params[1], np.exp(params[2]), np.exp(params[3])])
-    return 1 + np.sum(1 - expit(thetas[None, :] - beta * np.asarray(z)[:, None]), axis=1)
+    """E[r | z] (n,) under the cumulative-logit ``params`` (`cumulative`)."""
+    return 1 + np.sum(1 - cumulative(params, z), axis=1)
 
 
 def fit_ordinal(z: np.ndarray, ratings: np.ndarray) -> np.ndarray:
     """Penalised maximum-likelihood cumulative-logit ``params`` for (n,) ``z`` and ratings 1-4."""
     def loss(params):
-        beta, thetas = params[0], np.cumsum([params[1], np.exp(params[2]), np.exp(params[3])])
-        below = np.concatenate([np.zeros((len(z), 1)),
-                                expit(thetas[None, :] - beta * z[:, None]),
+        below = np.concatenate([np.zeros((len(z), 1)), cumulative(params, z),
                                 np.ones((len(z), 1))], axis=1)
         p = below[np.arange(len(z)), ratings] - below[np.arange(len(z)), ratings - 1]
         return -np.sum(np.log(np.maximum(p, 1e-12))) + PENALTY * np.sum(params[:2] ** 2)
@@ -87,22 +91,12 @@ def ordinal_calibration(values, labels, steps=100):
     return dataclasses.replace(searched, thresholds=thresholds), truth
 
 
-@contextmanager
-def ordinal_folds():
-    """The validate stage's folds with `ordinal_calibration` as their chain calibration."""
-    validation.chain_calibration = ordinal_calibration
-    try:
-        yield
-    finally:
-        validation.chain_calibration = committed_calibration
-
-
 def main():
     parser = trial_parser(__doc__, "folder that keeps the checks the stage did not run")
     parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
     args = parser.parse_args()
     inputs = fold_inputs(args.fold_seed)
-    with ordinal_folds():
+    with mock.patch.object(validation, "chain_calibration", ordinal_calibration):
         rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
     write_summary(rows, args, summary)
 

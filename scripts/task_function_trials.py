@@ -25,7 +25,8 @@ kind and task, mean over folds.
     python -m scripts.task_function_trials --floors lifting_pancake=3 rolling_dough=10 ...
 """
 import dataclasses
-from contextlib import contextmanager, nullcontext
+from contextlib import nullcontext
+from unittest import mock
 
 import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
 import numpy as np
@@ -34,7 +35,7 @@ import ptool.evaluation.validation as validation
 from ptool.errors import PtoolError
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.gp import TaskFunction
-from ptool.learning.stage import FAILED_VALUE, training_rows, training_values
+from ptool.learning.stage import FAILED_VALUE, training_values
 from scripts.one_sided_trials import rate_tables, write_summary
 from scripts.other_splits import summary
 from scripts.trial_inputs import fold_inputs, trial_parser
@@ -61,9 +62,7 @@ def conditioned_fit(data, train, fit_size, seed, gp_params, extra=None):
     """`validation.fit_fold_gp`, then conditioned on every training row of the fold."""
     no_extra(extra)
     gp, _ = committed_fit(data, train, fit_size, seed, gp_params)
-    own = data.ptools[data.ptools.cloud.isin(train)]
-    aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
-    rows = training_rows(own, aug, len(own) + len(aug), seed)
+    rows = validation.fold_training_rows(data, train, len(data.ptools) + len(data.augmented), seed)
     X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     return condition(gp, X, training_values(rows)), len(rows)
 
@@ -87,24 +86,12 @@ class TwoPartFunction:
 def two_part_fit(data, train, fit_size, seed, gp_params, extra=None):
     """A `TwoPartFunction` learnt from the rows `validation.fit_fold_gp` learns from."""
     no_extra(extra)
-    own = data.ptools[data.ptools.cloud.isin(train)]
-    aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
-    rows = training_rows(own, aug, fit_size, seed)
+    rows = validation.fold_training_rows(data, train, fit_size, seed)
     X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     ok = rows["value"].notna().to_numpy()
     succeeds = TaskFunction(random_state=seed, **gp_params).fit(X, ok.astype(np.float64))
     value = TaskFunction(random_state=seed, **gp_params).fit(X[ok], rows["value"].to_numpy()[ok])
     return TwoPartFunction(succeeds, value), len(rows)
-
-
-@contextmanager
-def fitted_by(fit):
-    """The validate stage's folds with ``fit`` as their task functions' fit."""
-    validation.fit_fold_gp = fit
-    try:
-        yield
-    finally:
-        validation.fit_fold_gp = committed_fit
 
 
 def floor_of(pair: str, tasks) -> tuple[str, float]:
@@ -141,7 +128,7 @@ def main():
     args = parser.parse_args()
     inputs = with_floors(fold_inputs(args.fold_seed), args.floors)
     fit = conditioned_fit if args.conditioned else two_part_fit if args.two_part else None
-    with fitted_by(fit) if fit else nullcontext():
+    with mock.patch.object(validation, "fit_fold_gp", fit) if fit else nullcontext():
         rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
     write_summary(rows, args, summary)
 

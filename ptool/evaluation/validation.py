@@ -150,15 +150,21 @@ def fold_baselines(task: str, by_tool: dict[str, np.ndarray], labels: pd.DataFra
     return cal, constant_ratings(labels[labels.tool.isin(train)].assign(task=task))[task]
 
 
-def fit_fold_gp(data: FoldData, train: set[str], fit_size: int, seed: int,
-                gp_params: dict, extra: pd.DataFrame | None = None) -> tuple[TaskFunction, int]:
-    """The task function of one fold and the number of p-tools it learnt from: the p-tools of
-    the clouds in ``train`` (`gp_tools`) and the augmented p-tools both of whose parents are in
-    it, at most ``fit_size`` of them (`training_rows`, the learning stage's recipe), then the
-    ``extra`` rows (a trial's; the same columns) after them."""
+def fold_training_rows(data: FoldData, train: set[str], size: int, seed: int) -> pd.DataFrame:
+    """What a fold's task function learns from: the p-tools of the clouds in ``train``
+    (`gp_tools`) and the augmented p-tools both of whose parents are in it, at most ``size``
+    of them (`training_rows`, the learning stage's recipe)."""
     own = data.ptools[data.ptools.cloud.isin(train)]
     aug = data.augmented[data.augmented.cloud_a.isin(train) & data.augmented.cloud_b.isin(train)]
-    rows = training_rows(own, aug, fit_size, seed)
+    return training_rows(own, aug, size, seed)
+
+
+def fit_fold_gp(data: FoldData, train: set[str], fit_size: int, seed: int,
+                gp_params: dict, extra: pd.DataFrame | None = None) -> tuple[TaskFunction, int]:
+    """The task function of one fold and the number of p-tools it learnt from: its
+    `fold_training_rows` (at most ``fit_size``), then the ``extra`` rows (a trial's; the same
+    columns) after them."""
+    rows = fold_training_rows(data, train, fit_size, seed)
     if extra is not None:
         rows = pd.concat([rows, extra[rows.columns]], ignore_index=True)
     X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
