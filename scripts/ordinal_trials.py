@@ -14,7 +14,6 @@ constant rating, the constant rates. Everything else is the validate stage's
     python -m scripts.ordinal_trials --fold-seed 0 --work-dir /tmp/ord0 --out rows.parquet \\
         --summary reports/validation/trials_ordinal_seed0.csv
 """
-import dataclasses
 from unittest import mock
 
 import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
@@ -26,9 +25,8 @@ import ptool.evaluation.validation as validation
 from ptool.learning.calibration import metric1, ratings_from_thresholds
 from scripts.one_sided_trials import rate_tables, write_summary
 from scripts.other_splits import summary
-from scripts.trial_inputs import fold_inputs, trial_parser
+from scripts.trial_inputs import calibration_with, fold_inputs, trial_parser
 
-committed_calibration = validation.chain_calibration
 PENALTY = 0.01      # L2 on beta and theta_1: finite when the values separate the labels
 Z_RANGE = 50.0      # standardised values searched for the thresholds
 BEYOND = 1e300      # a threshold no value reaches (thresholds must be finite)
@@ -81,22 +79,13 @@ def ordinal_thresholds(values: np.ndarray, ratings: np.ndarray) -> tuple[float, 
     return thresholds
 
 
-def ordinal_calibration(values, labels, steps=100):
-    """`chain_calibration`'s signature and return with `ordinal_thresholds` as its thresholds
-    (its other fields, which the folds do not read, are the searched calibration's)."""
-    searched, truth = committed_calibration(values, labels, steps)
-    rated = labels.set_index("tool")["rating"]
-    common = sorted(set(values.index) & set(rated.index))
-    thresholds = ordinal_thresholds(values[common].to_numpy(dtype=np.float64), truth)
-    return dataclasses.replace(searched, thresholds=thresholds), truth
-
-
 def main():
     parser = trial_parser(__doc__, "folder that keeps the checks the stage did not run")
     parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
     args = parser.parse_args()
     inputs = fold_inputs(args.fold_seed)
-    with mock.patch.object(validation, "chain_calibration", ordinal_calibration):
+    ordinal = calibration_with(lambda values, ratings, steps: ordinal_thresholds(values, ratings))
+    with mock.patch.object(validation, "chain_calibration", ordinal):
         rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
     write_summary(rows, args, summary)
 

@@ -1,15 +1,17 @@
 """What a trial on the validate stage's folds starts from (ToolWeb only, never a test set): the
 stage's parameters, labelled tools, p-tools, folds and the checks its folds ran."""
 import argparse
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ptool.data.labels import load_labels
 from ptool.evaluation.scans import load_scans
 from ptool.evaluation.validation import grouped_folds
-from ptool.learning.stage import load_checks
+from ptool.learning.stage import chain_calibration, load_checks
 from ptool.pipeline.params import load_params
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,3 +65,15 @@ def fold_inputs(fold_seed: int | None = None) -> FoldInputs:
                       pd.read_parquet(ROOT / p.ptools), pd.read_parquet(ROOT / p.augmented),
                       grouped_folds(labels.tool.unique(), p.folds,
                                     p.seed if fold_seed is None else fold_seed))
+
+
+def calibration_with(thresholds_of):
+    """`chain_calibration` (same signature and return) with its thresholds replaced by
+    ``thresholds_of(values, ratings, steps)`` of the training tools' (n,) chain values and
+    ratings; its other fields, which the folds do not read, are the searched calibration's."""
+    def calibration(values, labels, steps=100):
+        searched, truth = chain_calibration(values, labels, steps)
+        common = sorted(set(values.index) & set(labels.tool))
+        thresholds = thresholds_of(values[common].to_numpy(dtype=np.float64), truth, steps)
+        return dataclasses.replace(searched, thresholds=thresholds), truth
+    return calibration

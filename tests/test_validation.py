@@ -713,3 +713,21 @@ def test_ordinal_ratings_fall_back_to_the_constant_and_leave_unreached_ratings_o
     assert model(5.0, -50.0, 0.0, 0.0) == (B, B, B)    # rates every tool 4, worse than constant 1
     a, b, c = model(2.0, 0.0, np.log(3.0), np.log(300.0))   # E[r] never reaches 3.5
     assert -B < a < b < B and c == B
+
+
+def test_bagged_thresholds_rate_the_rounded_mean_of_the_resamples_ratings():
+    from ptool.learning.calibration import calibrate_thresholds, ratings_from_thresholds
+    from scripts.bagged_trials import bagged_thresholds
+    rng = np.random.default_rng(1)
+    truth = rng.integers(1, 5, 40)
+    values = truth + rng.normal(0, 0.8, 40)
+    thresholds = bagged_thresholds(values, truth, steps=100, bootstraps=30, seed=3)
+    draw = np.random.default_rng(3)
+    each = []
+    for _ in range(30):        # the same resamples, rated one by one
+        pick = draw.integers(0, 40, 40)
+        each.append(calibrate_thresholds([[v] for v in values[pick]], truth[pick]).thresholds)
+    probe = np.r_[np.linspace(-2, 7, 500), np.ravel(each)]   # every resample's step too
+    mean = np.mean([ratings_from_thresholds(probe, t) for t in each], axis=0)
+    assert np.array_equal(ratings_from_thresholds(probe, thresholds), np.floor(mean + 0.5))
+    assert len(set(ratings_from_thresholds(probe, thresholds))) == 4
