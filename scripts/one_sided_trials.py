@@ -47,15 +47,21 @@ def completed_scans(work_dir: Path, scans_dir: Path, masses: pd.Series, seed: in
     return load_scans(folder)[0]
 
 
+def method_means(rows: pd.DataFrame, methods) -> pd.DataFrame:
+    """Metric 1 of each of ``methods`` (rating columns of ``rows``) per kind and task, mean over
+    folds, and pooled over tasks per fold (an unassessed tool counts as rated 1, as in the
+    validate stage); one row per (kind, task), one column per method."""
+    def per_method(g):
+        return pd.Series({m: metric1(g[m].fillna(1).astype(int), g.truth) for m in methods})
+    per_fold = rows.groupby(["kind", "task", "fold"]).apply(per_method).reset_index()
+    pooled = rows.groupby(["kind", "fold"]).apply(per_method).reset_index()
+    table = pd.concat([per_fold, pooled.assign(task="pooled")])
+    return table.groupby(["kind", "task"])[list(methods)].mean().round(4)
+
+
 def summary(rows: pd.DataFrame) -> pd.DataFrame:
-    """Metric 1 of ``ours`` per kind and task, mean over folds, and pooled over tasks per fold
-    (an unassessed tool counts as rated 1, as in the validate stage)."""
-    def m1(g):
-        return metric1(g.ours.fillna(1).astype(int), g.truth)
-    per_fold = rows.groupby(["kind", "task", "fold"]).apply(m1).rename("m1").reset_index()
-    pooled = rows.groupby(["kind", "fold"]).apply(m1).rename("m1").reset_index()
-    table = pd.concat([per_fold, pooled.assign(task="pooled")]).groupby(["kind", "task"]).m1.mean()
-    return table.unstack("task").round(4)
+    """`method_means` of ``ours`` alone, one row per kind and one column per task."""
+    return method_means(rows, ("ours",))["ours"].unstack("task")
 
 
 def rate_tables(inputs, tables: dict, work_dir: Path, tasks,

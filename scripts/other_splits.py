@@ -14,22 +14,15 @@ out). Fold seed 0 is the stage's split and gives its ``ours`` and ``constant`` f
 """
 import pandas as pd
 
-from ptool.learning.calibration import metric1
-from scripts.one_sided_trials import rate_tables, write_summary
+from scripts.one_sided_trials import method_means, rate_tables, write_summary
 from scripts.trial_inputs import fold_inputs, trial_parser
 
 METHODS = ("ours", "constant")
 
 
 def summary(rows: pd.DataFrame) -> pd.DataFrame:
-    """Metric 1 of each of `METHODS` per kind and task, mean over folds, and pooled over tasks
-    per fold (an unassessed tool counts as rated 1, as in the validate stage)."""
-    def per_method(g):
-        return pd.Series({m: metric1(g[m].fillna(1).astype(int), g.truth) for m in METHODS})
-    per_fold = rows.groupby(["kind", "task", "fold"]).apply(per_method).reset_index()
-    pooled = rows.groupby(["kind", "fold"]).apply(per_method).reset_index()
-    table = pd.concat([per_fold, pooled.assign(task="pooled")])
-    return table.groupby(["kind", "task"])[list(METHODS)].mean().round(4)
+    """`method_means` of each of `METHODS`."""
+    return method_means(rows, METHODS)
 
 
 def main():
