@@ -150,3 +150,12 @@ def test_fit_selection_keeps_the_nearest_usable_fit_within_the_tolerance(monkeyp
     assert fitting.selected(fits, 1.0)[0] == "b"           # c is beyond 1.1 x the lowest
     monkeypatch.setattr(fitting, "SELECT_TOLERANCE", float("inf"))
     assert fitting.selected(fits, 1.0)[0] == "c"           # d's error is infinite: unusable
+
+
+def test_an_undefined_fit_error_does_not_make_the_other_fits_unusable(monkeypatch):
+    points = sample_superquadric(placed("superquadric", [0.02, 0.03, 0.1], [0.5, 0.5]), 1500, 0)
+    errors = iter([float("nan")])
+    real = fitting.fit_error
+    monkeypatch.setattr(fitting, "fit_error", lambda sq, pts, seed: next(errors, None) or real(sq, pts, seed))
+    result = fit_superquadric(points, kinds=("superquadric",), seed=0)
+    assert result.ok and np.isfinite(result.error)    # the first fit's NaN error is passed over

@@ -466,7 +466,7 @@ def fit_superquadric(points: np.ndarray, kinds: tuple[str, ...] = KINDS, seed: i
             for start in starts:
                 sq = fit_model(points, start, FINE_MAX_NFEV)
                 fits.append((sq, fit_error(sq, points, seed), surface_distance(sq, points).mean()))
-    lowest = min(error for _, error, _ in fits)
+    lowest = min((error for _, error, _ in fits if np.isfinite(error)), default=float("inf"))
     if not np.isfinite(lowest):
         return FitResult(fits[0][0], lowest, "fit error is infinite: some point is more than "
                          f"{MAX_FIT_DISTANCE_M} m from the fitted surface or vice versa")
