@@ -110,3 +110,12 @@ def test_saved_checks_come_back_only_for_the_same_ptool_and_seed(tmp_path):
     assert load_checks(tmp_path / "none.parquet", scans, 3) == {}
     save_checks({}, scans, 3, path)                             # k = 0: nothing checked
     assert load_checks(path, scans, 3) == {}
+
+
+def test_ptool_keys_are_the_ones_earlier_runs_wrote():
+    row = {name: 0.1 * (i + 1) - 1.0 for i, name in enumerate(VECTOR_NAMES)}
+    table = pd.DataFrame([dict(row, grasp_kind="superquadric", action_kind="superparaboloid")])
+    # written by the row-wise version of stop 46: checks and chunks on disk carry such keys
+    assert ptool_keys(table).iloc[0] == "67a0de4b27e2c8bb3613da5d39bf3ec305141e51"
+    swapped = table.assign(grasp_kind="superparaboloid", action_kind="superquadric")
+    assert ptool_keys(swapped).iloc[0] != ptool_keys(table).iloc[0]
