@@ -8,24 +8,20 @@ tools rated 3 or 4, which one tool more or less can move. Here the same search r
 rated the integer nearest the mean of its resamples' ratings (halves up), the rating of least
 expected squared error under the bootstrap. That rule is itself a threshold triple: with
 ``C(v)`` the number of the ``3 B`` resampled thresholds at or below v, the mean rating is
-``1 + C(v) / B``, so it reaches r + 1/2 at the ``(r - 1/2) B``-th smallest of them (r = 1, 2,
-3). Everything else is the validate stage's (`scripts.one_sided_trials.rate_tables`); the table
-is `scripts.other_splits.summary`'s.
+``1 + C(v) / B``, so it reaches r + 1/2 at the ``ceil((r - 1/2) B)``-th smallest of them (r =
+1, 2, 3). Everything else is the validate stage's (`scripts.other_splits.run_split`).
 
     python -m scripts.bagged_trials --fold-seed 0 --work-dir /tmp/bag0 --out rows.parquet \\
         --summary reports/validation/trials_bagged_seed0.csv
 """
 import math
-from unittest import mock
 
 import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
 import numpy as np
 
-import ptool.evaluation.validation as validation
 from ptool.learning.calibration import calibrate_thresholds
-from scripts.one_sided_trials import rate_tables, write_summary
-from scripts.other_splits import summary
-from scripts.trial_inputs import calibration_with, fold_inputs, trial_parser
+from scripts.other_splits import run_split
+from scripts.trial_inputs import calibration_with
 
 BOOTSTRAPS = 100
 SEED = 0
@@ -36,7 +32,7 @@ def bagged_thresholds(values: np.ndarray, ratings: np.ndarray, steps: int,
     """Thresholds (a, b, c) that rate a value the rounded mean (halves up) of its ratings by
     the searched thresholds of ``bootstraps`` resamples of the (n,) training ``values`` and
     their ``ratings`` (1-4)."""
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed)   # the same draws in every fold of a size: harmless
     pooled = []
     for _ in range(bootstraps):
         pick = rng.integers(0, len(values), len(values))
@@ -46,15 +42,5 @@ def bagged_thresholds(values: np.ndarray, ratings: np.ndarray, steps: int,
     return tuple(float(pooled[math.ceil((r - 0.5) * bootstraps) - 1]) for r in (1, 2, 3))
 
 
-def main():
-    parser = trial_parser(__doc__, "folder that keeps the checks the stage did not run")
-    parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
-    args = parser.parse_args()
-    inputs = fold_inputs(args.fold_seed)
-    with mock.patch.object(validation, "chain_calibration", calibration_with(bagged_thresholds)):
-        rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
-    write_summary(rows, args, summary)
-
-
 if __name__ == "__main__":
-    main()
+    run_split(__doc__, calibration_with(bagged_thresholds))

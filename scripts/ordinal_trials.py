@@ -14,18 +14,14 @@ constant rating, the constant rates. Everything else is the validate stage's
     python -m scripts.ordinal_trials --fold-seed 0 --work-dir /tmp/ord0 --out rows.parquet \\
         --summary reports/validation/trials_ordinal_seed0.csv
 """
-from unittest import mock
-
 import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
 import numpy as np
 from scipy.optimize import brentq, minimize
 from scipy.special import expit
 
-import ptool.evaluation.validation as validation
 from ptool.learning.calibration import metric1, ratings_from_thresholds
-from scripts.one_sided_trials import rate_tables, write_summary
-from scripts.other_splits import summary
-from scripts.trial_inputs import calibration_with, fold_inputs, trial_parser
+from scripts.other_splits import run_split
+from scripts.trial_inputs import calibration_with
 
 PENALTY = 0.01      # L2 on beta and theta_1: finite when the values separate the labels
 Z_RANGE = 50.0      # standardised values searched for the thresholds
@@ -79,16 +75,6 @@ def ordinal_thresholds(values: np.ndarray, ratings: np.ndarray) -> tuple[float, 
     return thresholds
 
 
-def main():
-    parser = trial_parser(__doc__, "folder that keeps the checks the stage did not run")
-    parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
-    args = parser.parse_args()
-    inputs = fold_inputs(args.fold_seed)
-    ordinal = calibration_with(lambda values, ratings, steps: ordinal_thresholds(values, ratings))
-    with mock.patch.object(validation, "chain_calibration", ordinal):
-        rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
-    write_summary(rows, args, summary)
-
-
 if __name__ == "__main__":
-    main()
+    run_split(__doc__, calibration_with(
+        lambda values, ratings, steps: ordinal_thresholds(values, ratings)))

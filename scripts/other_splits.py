@@ -12,8 +12,12 @@ out). Fold seed 0 is the stage's split and gives its ``ours`` and ``constant`` f
     python -m scripts.other_splits --fold-seed 1 --work-dir /tmp/split1 --out rows.parquet \\
         --summary reports/validation/other_split_seed1.csv
 """
+import contextlib
+from unittest import mock
+
 import pandas as pd
 
+import ptool.evaluation.validation as validation
 from scripts.one_sided_trials import method_means, rate_tables, write_summary
 from scripts.trial_inputs import fold_inputs, trial_parser
 
@@ -25,14 +29,20 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
     return method_means(rows, METHODS)
 
 
-def main():
-    parser = trial_parser(__doc__, "folder that keeps the checks the stage did not run")
+def run_split(doc: str, calibration=None) -> None:
+    """A fold trial's command: parse its options (``doc`` describes it), rate the folds of
+    ``--fold-seed`` as the validate stage does, with `chain_calibration` replaced by
+    ``calibration`` when one is given, and write the rows and `summary`'s table."""
+    parser = trial_parser(doc, "folder that keeps the checks the stage did not run")
     parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
     args = parser.parse_args()
     inputs = fold_inputs(args.fold_seed)
-    write_summary(rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks),
-                  args, summary)
+    replaced = (mock.patch.object(validation, "chain_calibration", calibration) if calibration
+                else contextlib.nullcontext())
+    with replaced:
+        rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
+    write_summary(rows, args, summary)
 
 
 if __name__ == "__main__":
-    main()
+    run_split(__doc__)

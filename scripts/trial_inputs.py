@@ -5,7 +5,6 @@ import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from ptool.data.labels import load_labels
@@ -73,7 +72,6 @@ def calibration_with(thresholds_of):
     ratings; its other fields, which the folds do not read, are the searched calibration's."""
     def calibration(values, labels, steps=100):
         searched, truth = chain_calibration(values, labels, steps)
-        common = sorted(set(values.index) & set(labels.tool))
-        thresholds = thresholds_of(values[common].to_numpy(dtype=np.float64), truth, steps)
+        thresholds = thresholds_of(searched.best_values, truth, steps)   # in truth's order
         return dataclasses.replace(searched, thresholds=thresholds), truth
     return calibration

@@ -154,8 +154,10 @@ def test_fit_selection_keeps_the_nearest_usable_fit_within_the_tolerance(monkeyp
 
 def test_an_undefined_fit_error_does_not_make_the_other_fits_unusable(monkeypatch):
     points = sample_superquadric(placed("superquadric", [0.02, 0.03, 0.1], [0.5, 0.5]), 1500, 0)
-    errors = iter([float("nan")])
-    real = fitting.fit_error
-    monkeypatch.setattr(fitting, "fit_error", lambda sq, pts, seed: next(errors, None) or real(sq, pts, seed))
+    real, calls = fitting.fit_error, []
+    def first_undefined(sq, pts, seed):    # the first fit's error is NaN, the others' real
+        calls.append(sq)
+        return float("nan") if len(calls) == 1 else real(sq, pts, seed)
+    monkeypatch.setattr(fitting, "fit_error", first_undefined)
     result = fit_superquadric(points, kinds=("superquadric",), seed=0)
-    assert result.ok and np.isfinite(result.error)    # the first fit's NaN error is passed over
+    assert len(calls) > 1 and result.ok and np.isfinite(result.error)

@@ -119,3 +119,5 @@ def test_ptool_keys_are_the_ones_earlier_runs_wrote():
     assert ptool_keys(table).iloc[0] == "67a0de4b27e2c8bb3613da5d39bf3ec305141e51"
     swapped = table.assign(grasp_kind="superparaboloid", action_kind="superquadric")
     assert ptool_keys(swapped).iloc[0] != ptool_keys(table).iloc[0]
+    with pytest.raises(PtoolError, match="kind"):
+        ptool_keys(table.assign(action_kind=None))

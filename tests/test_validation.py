@@ -731,3 +731,31 @@ def test_bagged_thresholds_rate_the_rounded_mean_of_the_resamples_ratings():
     mean = np.mean([ratings_from_thresholds(probe, t) for t in each], axis=0)
     assert np.array_equal(ratings_from_thresholds(probe, thresholds), np.floor(mean + 0.5))
     assert len(set(ratings_from_thresholds(probe, thresholds))) == 4
+
+
+def test_bagged_thresholds_pick_the_right_order_statistic_of_distinct_thresholds(monkeypatch):
+    import types
+    import scripts.bagged_trials as bagged
+    from ptool.learning.calibration import ratings_from_thresholds
+    draw, each = np.random.default_rng(5), []
+    def search(values, ratings, steps):      # distinct triples: no tie hides a wrong index
+        each.append(tuple(np.sort(draw.uniform(0, 10, 3))))
+        return types.SimpleNamespace(thresholds=each[-1])
+    monkeypatch.setattr(bagged, "calibrate_thresholds", search)
+    thresholds = bagged.bagged_thresholds(np.arange(8.0), np.r_[1, 1, 2, 2, 3, 3, 4, 4], 100,
+                                          bootstraps=31)
+    probe = np.r_[np.linspace(-1, 11, 400), np.ravel(each)]
+    mean = np.mean([ratings_from_thresholds(probe, t) for t in each], axis=0)
+    assert np.array_equal(ratings_from_thresholds(probe, thresholds), np.floor(mean + 0.5))
+
+
+def test_trial_calibrations_see_the_labelled_tools_values_in_the_order_of_their_ratings():
+    import pandas as pd
+    from scripts.trial_inputs import calibration_with
+    values = pd.Series({"c": 3.0, "a": 1.0, "x": 9.0, "b": 2.0})      # x has no label
+    labels = pd.DataFrame({"tool": ["b", "c", "a", "y"], "rating": [2, 4, 1, 3]})
+    seen = []
+    calibration = calibration_with(lambda v, r, steps: seen.append((list(v), list(r))) or (0, 1, 2))
+    result, truth = calibration(values, labels)
+    assert seen == [([1.0, 2.0, 3.0], [1, 2, 4])] and list(truth) == [1, 2, 4]
+    assert result.thresholds == (0, 1, 2)

@@ -35,8 +35,11 @@ FAILED_VALUE = 0.0
 
 def ptool_keys(table: pd.DataFrame) -> pd.Series:
     """A stable key per p-tool (its kinds and its vector to 1e-9), to reuse simulation runs."""
+    if table[KINDS].isna().to_numpy().any():
+        raise PtoolError("a p-tool has no grasp_kind or action_kind; every part needs its kind")
     rounded = np.round(table[list(VECTOR_NAMES)].to_numpy(dtype=np.float64), 9) + 0.0  # no -0.0
-    text = table[KINDS[0]].astype(str) + "|" + table[KINDS[1]].astype(str)
+    grasp, action = KINDS
+    text = table[grasp].astype(str) + "|" + table[action].astype(str)
     return pd.Series([hashlib.sha1(f"{k}|{v.tobytes().hex()}".encode()).hexdigest()
                       for k, v in zip(text, rounded)], index=table.index)
 
