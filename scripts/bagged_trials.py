@@ -32,7 +32,7 @@ def bagged_thresholds(values: np.ndarray, ratings: np.ndarray, steps: int,
     """Thresholds (a, b, c) that rate a value the rounded mean (halves up) of its ratings by
     the searched thresholds of ``bootstraps`` resamples of the (n,) training ``values`` and
     their ``ratings`` (1-4)."""
-    rng = np.random.default_rng(seed)   # the same draws in every fold of a size: harmless
+    rng = np.random.default_rng(seed)   # folds with as many training tools draw the same picks
     pooled = []
     for _ in range(bootstraps):
         pick = rng.integers(0, len(values), len(values))

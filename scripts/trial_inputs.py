@@ -1,8 +1,7 @@
 """What a trial on the validate stage's folds starts from (ToolWeb only, never a test set): the
 stage's parameters, labelled tools, p-tools, folds and the checks its folds ran."""
 import argparse
-import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pandas as pd
@@ -73,5 +72,5 @@ def calibration_with(thresholds_of):
     def calibration(values, labels, steps=100):
         searched, truth = chain_calibration(values, labels, steps)
         thresholds = thresholds_of(searched.best_values, truth, steps)   # in truth's order
-        return dataclasses.replace(searched, thresholds=thresholds), truth
+        return replace(searched, thresholds=thresholds), truth
     return calibration
