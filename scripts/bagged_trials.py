@@ -43,4 +43,4 @@ def bagged_thresholds(values: np.ndarray, ratings: np.ndarray, steps: int,
 
 
 if __name__ == "__main__":
-    run_split(__doc__, calibration_with(bagged_thresholds))
+    run_split(__doc__, chain_calibration=calibration_with(bagged_thresholds))

@@ -76,5 +76,5 @@ def ordinal_thresholds(values: np.ndarray, ratings: np.ndarray) -> tuple[float, 
 
 
 if __name__ == "__main__":
-    run_split(__doc__, calibration_with(
+    run_split(__doc__, chain_calibration=calibration_with(
         lambda values, ratings, steps: ordinal_thresholds(values, ratings)))

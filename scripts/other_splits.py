@@ -29,19 +29,32 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
     return method_means(rows, METHODS)
 
 
-def run_split(doc: str, calibration=None) -> None:
-    """A fold trial's command: parse its options (``doc`` describes it), rate the folds of
-    ``--fold-seed`` as the validate stage does, with `chain_calibration` replaced by
-    ``calibration`` when one is given, and write the rows and `summary`'s table."""
+def split_parser(doc: str):
+    """The options of a fold trial's command (``doc`` describes it): `trial_parser`'s and
+    ``--fold-seed``."""
     parser = trial_parser(doc, "folder that keeps the checks the stage did not run")
     parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
-    args = parser.parse_args()
-    inputs = fold_inputs(args.fold_seed)
-    replaced = (mock.patch.object(validation, "chain_calibration", calibration) if calibration
-                else contextlib.nullcontext())
-    with replaced:
+    return parser
+
+
+def rate_split(args, inputs, **replaced) -> None:
+    """Rate the folds of ``inputs`` as the validate stage does, with each function of
+    `ptool.evaluation.validation` named in ``replaced`` (e.g. ``chain_calibration``,
+    ``fit_fold_gp``) replaced where one is given, and write the rows and `summary`'s table as
+    ``args`` (`split_parser`'s) say."""
+    with contextlib.ExitStack() as patches:
+        for name, function in replaced.items():
+            if function is not None:
+                patches.enter_context(mock.patch.object(validation, name, function))
         rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
     write_summary(rows, args, summary)
+
+
+def run_split(doc: str, **replaced) -> None:
+    """A fold trial's whole command: `split_parser`'s options, then `rate_split` of the folds
+    of ``--fold-seed``."""
+    args = split_parser(doc).parse_args()
+    rate_split(args, fold_inputs(args.fold_seed), **replaced)
 
 
 if __name__ == "__main__":

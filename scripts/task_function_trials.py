@@ -25,8 +25,6 @@ kind and task, mean over folds.
     python -m scripts.task_function_trials --floors lifting_pancake=3 rolling_dough=10 ...
 """
 import dataclasses
-from contextlib import nullcontext
-from unittest import mock
 
 import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
 import numpy as np
@@ -36,9 +34,8 @@ from ptool.errors import PtoolError
 from ptool.geometry.ptool import VECTOR_NAMES
 from ptool.learning.gp import TaskFunction
 from ptool.learning.stage import FAILED_VALUE, training_values
-from scripts.one_sided_trials import rate_tables, write_summary
-from scripts.other_splits import summary
-from scripts.trial_inputs import fold_inputs, trial_parser
+from scripts.other_splits import rate_split, split_parser
+from scripts.trial_inputs import fold_inputs
 
 committed_fit = validation.fit_fold_gp
 
@@ -62,7 +59,8 @@ def conditioned_fit(data, train, fit_size, seed, gp_params, extra=None):
     """`validation.fit_fold_gp`, then conditioned on every training row of the fold."""
     no_extra(extra)
     gp, _ = committed_fit(data, train, fit_size, seed, gp_params)
-    rows = validation.fold_training_rows(data, train, len(data.ptools) + len(data.augmented), seed)
+    every = len(data.ptools) + len(data.augmented)      # a size no fold reaches: all its rows
+    rows = validation.fold_training_rows(data, train, every, seed)
     X = rows[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     return condition(gp, X, training_values(rows)), len(rows)
 
@@ -116,8 +114,7 @@ def with_floors(inputs, pairs: list[str]):
 
 
 def main():
-    parser = trial_parser(__doc__, "folder that keeps the checks the stage did not run")
-    parser.add_argument("--fold-seed", type=int, required=True, help="seed of the grouped folds")
+    parser = split_parser(__doc__)
     fits = parser.add_mutually_exclusive_group()
     fits.add_argument("--conditioned", action="store_true",
                       help="condition each fold's task function on every training row")
@@ -126,11 +123,8 @@ def main():
     parser.add_argument("--floors", nargs="+", default=[], metavar="TASK=FLOOR",
                         help="length-scale floors to use instead of params.yaml's")
     args = parser.parse_args()
-    inputs = with_floors(fold_inputs(args.fold_seed), args.floors)
     fit = conditioned_fit if args.conditioned else two_part_fit if args.two_part else None
-    with mock.patch.object(validation, "fit_fold_gp", fit) if fit else nullcontext():
-        rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
-    write_summary(rows, args, summary)
+    rate_split(args, with_floors(fold_inputs(args.fold_seed), args.floors), fit_fold_gp=fit)
 
 
 if __name__ == "__main__":

@@ -750,7 +750,6 @@ def test_bagged_thresholds_pick_the_right_order_statistic_of_distinct_thresholds
 
 
 def test_trial_calibrations_see_the_labelled_tools_values_in_the_order_of_their_ratings():
-    import pandas as pd
     from scripts.trial_inputs import calibration_with
     values = pd.Series({"c": 3.0, "a": 1.0, "x": 9.0, "b": 2.0})      # x has no label
     labels = pd.DataFrame({"tool": ["b", "c", "a", "y"], "rating": [2, 4, 1, 3]})
