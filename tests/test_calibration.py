@@ -141,6 +141,21 @@ def test_calibration_can_require_every_rating():
                                 min_per_rating=1).rating_counts == (0, 2, 0, 0)
 
 
+def test_calibration_can_require_each_ratings_recall():
+    # 3 tools rated 4 whose values sit among the 2s: Metric 1 alone rates none of them 4
+    values = [[0.0], [0.1], [0.2], [0.3], [0.4], [0.5], [0.25], [0.35], [0.6]]
+    labels = [2, 2, 2, 2, 2, 2, 4, 4, 4]
+    free = calibrate_thresholds(values, labels, steps=20)
+    cal = calibrate_thresholds(values, labels, steps=20, min_recall=0.5)
+    rated = np.asarray(ratings_from_thresholds([v[0] for v in values], cal.thresholds))
+    for label in (2, 4):   # every present label: at least half its tools rated with it
+        assert np.mean(rated[np.asarray(labels) == label] == label) >= 0.5
+    assert cal.metric1 < free.metric1
+    # no triple rates every 2 and every 4 right here: nothing is required
+    assert calibrate_thresholds(values, labels, steps=20,
+                                min_recall=1.0).thresholds == free.thresholds
+
+
 def test_calibration_never_worse_than_the_best_constant():
     rng = np.random.default_rng(3)
     for _ in range(20):

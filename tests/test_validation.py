@@ -758,3 +758,14 @@ def test_trial_calibrations_see_the_labelled_tools_values_in_the_order_of_their_
     result, truth = calibration(values, labels)
     assert seen == [([1.0, 2.0, 3.0], [1, 2, 4])] and list(truth) == [1, 2, 4]
     assert result.thresholds == (0, 1, 2)
+
+
+def test_rating_accuracy_is_each_true_ratings_share_rated_exactly_per_kind():
+    from scripts.recall_trials import rating_accuracy
+    rows = pd.DataFrame({"kind": ["web"] * 5 + ["kinect"] * 2,
+                         "truth": [1, 1, 3, 4, 4, 1, 2],
+                         "ours": [1, 2, 3, np.nan, 4, np.nan, 1]})   # NaN: unassessed, as 1
+    table = rating_accuracy(rows)
+    assert table.loc["web"].tolist()[0] == 0.5 and table.loc["web", 3] == 1.0
+    assert table.loc["web", 4] == 0.5 and np.isnan(table.loc["web", 2])
+    assert table.loc["kinect", 1] == 1.0 and table.loc["kinect", 2] == 0.0

@@ -180,7 +180,7 @@ def threshold_candidates(best: np.ndarray, steps: int) -> np.ndarray:
     return np.r_[u[0] - pad, mids, u[-1] + pad]
 
 
-def calibrate_thresholds(values_by_tool, labels, steps=100, min_per_rating=0):
+def calibrate_thresholds(values_by_tool, labels, steps=100, min_per_rating=0, min_recall=0.0):
     """Exact search of thresholds a <= b <= c maximising Metric 1 of each tool's best value vs
     its label.
 
@@ -195,6 +195,9 @@ def calibrate_thresholds(values_by_tool, labels, steps=100, min_per_rating=0):
     min_per_rating : int
         Only triples that give every rating to at least this many tools (so that every rating
         is reachable by values like the training tools'); when no triple does, none is required.
+    min_recall : float
+        Only triples that rate at least this share of the tools of each label present with
+        that label (their in-sample recall); when no triple does, none is required.
 
     Returns
     -------
@@ -235,6 +238,9 @@ def calibrate_thresholds(values_by_tool, labels, steps=100, min_per_rating=0):
         reach = allowed & (np.minimum(np.minimum(nb[i], nb[j] - nb[i]),
                                       np.minimum(nb[k] - nb[j], n - nb[k])) >= min_per_rating)
         allowed = reach if reach.any() else allowed
+    if min_recall > 0:
+        recalled = _recall_mask(below, total, (i, j, k), min_recall) & allowed
+        allowed = recalled if recalled.any() else allowed
     sse = np.where(allowed, sse, np.iinfo(np.int64).max)
     best_sse = sse.min()
     ties = np.argwhere(sse == best_sse)  # lexicographic order
@@ -257,6 +263,20 @@ def calibrate_thresholds(values_by_tool, labels, steps=100, min_per_rating=0):
         n_ties=int(len(ties)),
         best_values=best,
     )
+
+
+def _recall_mask(below: np.ndarray, total: np.ndarray, ijk, min_recall: float) -> np.ndarray:
+    """Whether each triple of grid indices ``ijk`` (three broadcastable index arrays) rates at
+    least ``min_recall`` of every present label's tools with their label; ``below`` (n_grid, 4)
+    and ``total`` (4,) as in `calibrate_thresholds`."""
+    i, j, k = ijk
+    hits = (below[i, 0], below[j, 1] - below[i, 1], below[k, 2] - below[j, 2],
+            total[3] - below[k, 3])
+    mask = np.ones(np.broadcast_shapes(i.shape, j.shape, k.shape), dtype=bool)
+    for label, hit in enumerate(hits):
+        if total[label] > 0:
+            mask &= hit >= min_recall * total[label]
+    return mask
 
 
 class RandomBaseline(NamedTuple):
