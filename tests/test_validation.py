@@ -769,3 +769,12 @@ def test_rating_accuracy_is_each_true_ratings_share_rated_exactly_per_kind():
     assert table.loc["web"].tolist()[0] == 0.5 and table.loc["web", 3] == 1.0
     assert table.loc["web", 4] == 0.5 and np.isnan(table.loc["web", 2])
     assert table.loc["kinect", 1] == 1.0 and table.loc["kinect", 2] == 0.0
+
+
+def test_separation_is_the_chance_a_higher_rated_tool_has_the_higher_value():
+    from scripts.rating_separation import separation
+    assert separation(np.array([3.0, 4.0]), np.array([1.0, 2.0])) == 1.0
+    assert separation(np.array([1.0, 2.0]), np.array([3.0, 4.0])) == 0.0
+    # 2 > 1 and 2 = 2 (a half) of the two pairs; the NaN is left out
+    assert separation(np.array([2.0, np.nan]), np.array([1.0, 2.0])) == 0.75
+    assert np.isnan(separation(np.array([np.nan]), np.array([1.0])))
