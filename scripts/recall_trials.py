@@ -20,7 +20,8 @@ from pathlib import Path
 import ptool  # noqa: F401  (pins the CPU kernels before numpy loads)
 import pandas as pd
 
-from ptool.learning.calibration import N_LEVELS, calibrate_thresholds
+from ptool.evaluation.tables import rating_accuracy
+from ptool.learning.calibration import calibrate_thresholds
 from scripts.other_splits import rate_split, split_parser
 from scripts.trial_inputs import calibration_with, fold_inputs
 
@@ -32,12 +33,12 @@ def recall_thresholds(values, ratings, steps, min_recall: float) -> tuple[float,
                                 min_recall=min_recall).thresholds
 
 
-def rating_accuracy(rows: pd.DataFrame, method: str = "ours") -> pd.DataFrame:
-    """Per kind, the share of held-out rows of each true rating that ``method`` rates exactly
-    (an unassessed tool as 1), over every task and fold; one row per kind, columns 1-4."""
-    rated = rows.assign(hit=rows[method].fillna(1).astype(int) == rows.truth)
-    table = rated.groupby(["kind", "truth"]).hit.mean().unstack("truth")
-    return table.reindex(columns=range(1, N_LEVELS + 1)).round(4)
+def kind_accuracy(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per kind of cloud, `rating_accuracy` of ``ours`` over every task and fold of ``rows``:
+    one row per kind, columns the true ratings 1-4."""
+    return pd.DataFrame({kind: rating_accuracy(group, ["ours"]).ours
+                         for kind, group in rows.groupby("kind")}).T.round(4).rename_axis(
+        index="kind", columns=None)
 
 
 if __name__ == "__main__":
@@ -48,7 +49,7 @@ if __name__ == "__main__":
     args = parser.parse_args()
     thresholds_of = partial(recall_thresholds, min_recall=args.min_recall)
     rate_split(args, fold_inputs(args.fold_seed), chain_calibration=calibration_with(thresholds_of))
-    accuracy = rating_accuracy(pd.read_parquet(args.out))
+    accuracy = kind_accuracy(pd.read_parquet(args.out))
     print(accuracy.to_string())
     if args.accuracy:
         accuracy.to_csv(args.accuracy)

@@ -156,6 +156,34 @@ def test_calibration_can_require_each_ratings_recall():
                                 min_recall=1.0).thresholds == free.thresholds
 
 
+def test_recall_floor_keeps_the_best_triple_a_brute_force_search_finds():
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        n = int(rng.integers(8, 30))
+        labels = rng.integers(1, 5, n)
+        values = labels + rng.normal(0, 1.5, n)
+        q = float(rng.choice([0.2, 0.25, 1 / 3, 0.5]))
+        grid = threshold_candidates(values, 12)
+        best = -1.0
+        for a, b, c in itertools.combinations_with_replacement(grid, 3):
+            rated = np.asarray(ratings_from_thresholds(values, (a, b, c)))
+            if all(np.mean(rated[labels == l] == l) >= q for l in np.unique(labels)):
+                best = max(best, metric1(rated, labels))
+        cal = calibrate_thresholds([[v] for v in values], labels, steps=12, min_recall=q)
+        rated = np.asarray(ratings_from_thresholds(values, cal.thresholds))
+        if best < 0:   # no triple meets the floor: the unconstrained search
+            assert cal.thresholds == calibrate_thresholds([[v] for v in values], labels,
+                                                          steps=12).thresholds
+        else:
+            assert cal.metric1 == pytest.approx(best)
+            assert all(np.mean(rated[labels == l] == l) >= q for l in np.unique(labels))
+
+
+def test_recall_floor_must_be_a_share():
+    with pytest.raises(PtoolError, match="0-1"):
+        calibrate_thresholds([[0.0], [1.0]], [1, 2], min_recall=1.5)
+
+
 def test_calibration_never_worse_than_the_best_constant():
     rng = np.random.default_rng(3)
     for _ in range(20):

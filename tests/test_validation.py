@@ -760,12 +760,12 @@ def test_trial_calibrations_see_the_labelled_tools_values_in_the_order_of_their_
     assert result.thresholds == (0, 1, 2)
 
 
-def test_rating_accuracy_is_each_true_ratings_share_rated_exactly_per_kind():
-    from scripts.recall_trials import rating_accuracy
+def test_kind_accuracy_is_each_true_ratings_share_rated_exactly_per_kind():
+    from scripts.recall_trials import kind_accuracy
     rows = pd.DataFrame({"kind": ["web"] * 5 + ["kinect"] * 2,
                          "truth": [1, 1, 3, 4, 4, 1, 2],
                          "ours": [1, 2, 3, np.nan, 4, np.nan, 1]})   # NaN: unassessed, as 1
-    table = rating_accuracy(rows)
+    table = kind_accuracy(rows)
     assert table.loc["web"].tolist()[0] == 0.5 and table.loc["web", 3] == 1.0
     assert table.loc["web", 4] == 0.5 and np.isnan(table.loc["web", 2])
     assert table.loc["kinect", 1] == 1.0 and table.loc["kinect", 2] == 0.0
@@ -775,6 +775,39 @@ def test_separation_is_the_chance_a_higher_rated_tool_has_the_higher_value():
     from scripts.rating_separation import separation
     assert separation(np.array([3.0, 4.0]), np.array([1.0, 2.0])) == 1.0
     assert separation(np.array([1.0, 2.0]), np.array([3.0, 4.0])) == 0.0
-    # 2 > 1 and 2 = 2 (a half) of the two pairs; the NaN is left out
-    assert separation(np.array([2.0, np.nan]), np.array([1.0, 2.0])) == 0.75
-    assert np.isnan(separation(np.array([np.nan]), np.array([1.0])))
+    # of the four pairs: 2 > 1, 2 = 2 (a half), 3 > 1, 3 > 2
+    assert separation(np.array([2.0, 3.0]), np.array([1.0, 2.0])) == 3.5 / 4
+    assert np.isnan(separation(np.array([]), np.array([1.0])))
+
+
+def test_task_separation_leaves_out_unvalued_tools_and_counts_each_group():
+    from scripts.rating_separation import task_separation
+    rows = pd.DataFrame({"truth": [1, 2, 2, 3, 4, 4], "ours": [1, 2, 2, 2, 4, np.nan],
+                         "value": [0.0, 1.0, 2.0, 3.0, np.nan, 0.5],
+                         "physics_value": [0.0, 1.0, 1.0, 2.0, 2.0, 2.0]})
+    out = task_separation(rows)
+    assert out["tools_3-4_vs_2"] == "3/2"
+    # the 4 without a value is left out: 3 above both 2s, 0.5 below both
+    assert out["value_3-4_vs_2"] == 0.5 and out["physics_value_3-4_vs_2"] == 1.0
+    assert out["value_4_vs_3"] == 0.0 and out["physics_value_4_vs_3"] == 0.5
+    assert out["accuracy_3"] == 0.0 and out["accuracy_4"] == 0.5
+
+
+def test_a_diverse_check_swaps_the_last_checked_for_the_best_ranked_other_kind():
+    from ptool.assessment.choice import kind_diverse
+    from ptool.errors import PtoolError
+    closed, open_ = "superquadric", "superparaboloid"
+    ranked = pd.DataFrame({"cloud": list("aaaaabbbcc"), "order": np.arange(-10.0, 0.0),
+                           "action_kind": [closed] * 3 + [open_] * 2
+                           + [closed, open_, closed] + [open_] * 2})
+    top = ranked.groupby("cloud").head(2)
+    # a: both closed, its best open part (row 3, not 4) replaces its second (row 1);
+    # b: both kinds already; c: no other kind to try
+    assert kind_diverse(ranked, top, 2).index.tolist() == [0, 3, 5, 6, 8, 9]
+    # k = 3: a's third, not its second, gives way; b's three hold both kinds
+    top = ranked.groupby("cloud").head(3)
+    assert kind_diverse(ranked, top, 3).index.tolist() == [0, 1, 3, 5, 6, 7, 8, 9]
+    one = ranked.groupby("cloud").head(1)
+    assert kind_diverse(ranked, one, 1).index.tolist() == [0, 5, 8]   # one check: kept
+    with pytest.raises(PtoolError, match="action kind"):
+        kind_diverse(ranked.assign(action_kind=None), top, 3)

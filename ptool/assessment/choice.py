@@ -129,10 +129,30 @@ def cached_checks(table: pd.DataFrame, task: str, floor: float, seed: int, worke
                         index=table.index)
 
 
+def kind_diverse(ranked: pd.DataFrame, top: pd.DataFrame, k: int) -> pd.DataFrame:
+    """The candidates to check: ``top`` (each cloud's first ``k`` rows of ``ranked``; both hold
+    ``cloud``, ``order``, the rank key, lowest first, and ``action_kind``; ``ranked`` sorted by
+    cloud and order) with, for each cloud whose ``k`` rows share one action kind, the last
+    replaced by the cloud's best-ranked row of another kind, when it has one and ``k`` >= 2.
+    Returns ``top``'s columns, sorted by cloud and order."""
+    if ranked.action_kind.isna().any():
+        raise PtoolError("a candidate has no action kind; every candidate needs one")
+    if k < 2:
+        return top
+    kind = top.groupby("cloud").action_kind
+    uniform = kind.nunique() == 1
+    other = ranked[ranked.action_kind != ranked.cloud.map(kind.first())]
+    swap_in = other[other.cloud.map(uniform)].groupby("cloud").head(1)
+    last = top.groupby("cloud").tail(1)
+    swap_out = last[last.cloud.isin(swap_in.cloud)]
+    return pd.concat([top.drop(swap_out.index), swap_in]).sort_values(["cloud", "order"],
+                                                                      kind="stable")
+
+
 def chosen_values(scans: pd.DataFrame, gp: TaskFunction, task: str, k: int,
                   value_range: tuple[float, float], seed: int = 0, workers: int = 1,
                   checked: dict | None = None, trials: int = 1,
-                  repeated: dict | None = None) -> pd.DataFrame:
+                  repeated: dict | None = None, diverse: bool = False) -> pd.DataFrame:
     """`checked_choice` for each of many scanned tools, as `ptool.assessment.assess.choose`
     makes it.
 
@@ -142,7 +162,7 @@ def chosen_values(scans: pd.DataFrame, gp: TaskFunction, task: str, k: int,
     ``checked`` when given), the one with the highest value kept (a failed run: the floor of
     ``value_range``, the task score's) and valued by its mean over ``trials`` runs (reusing
     and filling ``repeated``, those runs so far, when ``trials`` > 1); with ``k = 0`` the
-    first, unsimulated.
+    first, unsimulated. With ``diverse``, the candidates checked are `kind_diverse`'s.
     Returns one row per tool (index: tool): ``candidate``, its ``scans`` index, ``value``, the
     value rated, ``predicted`` and ``std``, the task function's mean (clipped to
     ``value_range``) and predictive std there (task units), and ``check``, why ``value`` is
@@ -151,7 +171,11 @@ def chosen_values(scans: pd.DataFrame, gp: TaskFunction, task: str, k: int,
     X = scans[list(VECTOR_NAMES)].to_numpy(dtype=np.float64)
     mean = gp.predict(X)
     ranked = scans[["cloud"]].assign(predicted=np.clip(mean, *value_range), order=-mean)
-    top = ranked.sort_values(["cloud", "order"], kind="stable").groupby("cloud").head(max(k, 1))
+    ranked = ranked.sort_values(["cloud", "order"], kind="stable")
+    top = ranked.groupby("cloud").head(max(k, 1))
+    if diverse:
+        top = kind_diverse(ranked.assign(action_kind=scans.action_kind), top.assign(
+            action_kind=scans.action_kind), k)[ranked.columns]
     if checked_count(k):
         checks = cached_checks(scans.loc[top.index], task, value_range[0], seed, workers,
                                {} if checked is None else checked)

@@ -196,8 +196,8 @@ def calibrate_thresholds(values_by_tool, labels, steps=100, min_per_rating=0, mi
         Only triples that give every rating to at least this many tools (so that every rating
         is reachable by values like the training tools'); when no triple does, none is required.
     min_recall : float
-        Only triples that rate at least this share of the tools of each label present with
-        that label (their in-sample recall); when no triple does, none is required.
+        0-1: only triples that rate at least this share of the tools of each label present
+        with that label (their in-sample recall); when no triple does, none is required.
 
     Returns
     -------
@@ -213,6 +213,8 @@ def calibrate_thresholds(values_by_tool, labels, steps=100, min_per_rating=0, mi
     threshold). All triples are scored at once by broadcasting; the search is exact.
     """
     steps = int(steps)
+    if not 0 <= min_recall <= 1:
+        raise PtoolError(f"min_recall is a share of each label's tools, 0-1; got {min_recall}")
     if steps < 3:
         raise PtoolError(f"steps must be at least 3 (three thresholds); got {steps}")
     best, lab = _best_values(values_by_tool, labels)
@@ -274,8 +276,8 @@ def _recall_mask(below: np.ndarray, total: np.ndarray, ijk, min_recall: float) -
             total[3] - below[k, 3])
     mask = np.ones(np.broadcast_shapes(i.shape, j.shape, k.shape), dtype=bool)
     for label, hit in enumerate(hits):
-        if total[label] > 0:
-            mask &= hit >= min_recall * total[label]
+        if total[label] > 0:          # an absent label has no recall to require
+            mask &= hit / total[label] >= min_recall
     return mask
 
 
