@@ -8,8 +8,8 @@ this writes the separation (the area under the ROC curve: the chance that a rand
 higher group has the higher value, ties a half; 0.5 is none) of the chain's value (``value``)
 and of the physics alone (``physics_value``, each tool's best simulated value over its own
 ToolWeb p-tools) for each pair of groups in `GROUPS`, with a seeded bootstrap 95 % interval
-(each group's tools redrawn), each group's number of tools, and the chain's accuracy for
-ratings 3 and 4:
+(each group's tools redrawn), each group's number of tools (those without a value
+included), and the chain's accuracy for ratings 3 and 4:
 
     python -m scripts.rating_separation --ratings reports/validation/ratings.csv \\
         reports/validation/ratings_kinect.csv --kinds web kinect \\

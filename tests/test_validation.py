@@ -780,13 +780,13 @@ def test_separation_is_the_chance_a_higher_rated_tool_has_the_higher_value():
     assert np.isnan(separation(np.array([]), np.array([1.0])))
 
 
-def test_task_separation_leaves_out_unvalued_tools_and_counts_each_group():
+def test_task_separation_leaves_unvalued_tools_out_of_the_areas():
     from scripts.rating_separation import task_separation
     rows = pd.DataFrame({"truth": [1, 2, 2, 3, 4, 4], "ours": [1, 2, 2, 2, 4, np.nan],
                          "value": [0.0, 1.0, 2.0, 3.0, np.nan, 0.5],
                          "physics_value": [0.0, 1.0, 1.0, 2.0, 2.0, 2.0]})
     out = task_separation(rows)
-    assert out["tools_3-4_vs_2"] == "3/2"
+    assert out["tools_3-4_vs_2"] == "3/2"                  # every rated tool counted
     # the 4 without a value is left out: 3 above both 2s, 0.5 below both
     assert out["value_3-4_vs_2"] == 0.5 and out["physics_value_3-4_vs_2"] == 1.0
     assert out["value_4_vs_3"] == 0.0 and out["physics_value_4_vs_3"] == 0.5
@@ -811,3 +811,30 @@ def test_a_diverse_check_swaps_the_last_checked_for_the_best_ranked_other_kind()
     assert kind_diverse(ranked, one, 1).index.tolist() == [0, 5, 8]   # one check: kept
     with pytest.raises(PtoolError, match="action kind"):
         kind_diverse(ranked.assign(action_kind=None), top, 3)
+
+
+def test_a_diverse_chain_checks_the_best_ranked_open_part_of_an_all_closed_top(monkeypatch):
+    from ptool.assessment import choice
+    from ptool.learning.gp import TaskFunction
+    rng = np.random.default_rng(4)
+    train = random_ptools(30, rng)
+    X = train[list(VECTOR_NAMES)].to_numpy()
+    gp = TaskFunction(optimize=False).fit(X, 5.0 + X[:, 0] - X[:, 3])
+    scans = random_ptools(8, rng).assign(cloud=["a_1"] * 4 + ["b_1"] * 4)
+    mean = gp.predict(scans[list(VECTOR_NAMES)].to_numpy())
+    order = {tool: [i for i in np.argsort(-mean, kind="stable") if scans.cloud[i] == tool]
+             for tool in ("a_1", "b_1")}
+    # a_1: its two best closed, its 3rd and 4th open; b_1: its best open, the rest closed
+    kinds = pd.Series("superquadric", index=scans.index)
+    kinds[order["a_1"][2:]] = "superparaboloid"
+    kinds[order["b_1"][0]] = "superparaboloid"
+    calls = []
+
+    def check_many(table, task, floor, seed, pool, trials=1):
+        calls.append(sorted(table.index))
+        return pd.DataFrame({"value": 1.0, "reason": ""}, index=table.index)
+
+    monkeypatch.setattr(choice, "check_many", check_many)
+    choice.chosen_values(scans.assign(action_kind=kinds), gp, "scooping_grains", 2,
+                         (0.0, 64.0), diverse=True)
+    assert calls == [sorted([order["a_1"][0], order["a_1"][2], *order["b_1"][:2]])]

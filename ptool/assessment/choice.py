@@ -135,10 +135,10 @@ def kind_diverse(ranked: pd.DataFrame, top: pd.DataFrame, k: int) -> pd.DataFram
     cloud and order) with, for each cloud whose ``k`` rows share one action kind, the last
     replaced by the cloud's best-ranked row of another kind, when it has one and ``k`` >= 2.
     Returns ``top``'s columns, sorted by cloud and order."""
-    if ranked.action_kind.isna().any():
-        raise PtoolError("a candidate has no action kind; every candidate needs one")
     if k < 2:
         return top
+    if ranked.action_kind.isna().any():
+        raise PtoolError("a candidate has no action kind; every candidate needs one")
     kind = top.groupby("cloud").action_kind
     uniform = kind.nunique() == 1
     other = ranked[ranked.action_kind != ranked.cloud.map(kind.first())]
