@@ -32,6 +32,13 @@ def random_ptools(n, rng):
     return table.assign(grasp_kind="superquadric", action_kind="superquadric")
 
 
+def linear_task_function(rng):
+    """A task function fitted, unoptimised, to 5 + x0 - x3 over 30 random p-tools."""
+    from ptool.learning.gp import TaskFunction
+    X = random_ptools(30, rng)[list(VECTOR_NAMES)].to_numpy()
+    return TaskFunction(optimize=False).fit(X, 5.0 + X[:, 0] - X[:, 3])
+
+
 def test_training_runs_know_their_parents_clouds():
     rng = np.random.default_rng(0)
     ptools = random_ptools(4, rng).assign(cloud=["a_1", "a_1", "b_1", "c_1"])
@@ -92,12 +99,9 @@ def test_trials_summary_scores_each_rule_and_pools_over_folds():
 
 
 def test_chosen_value_is_each_tools_best_predicted_mean():
-    from ptool.learning.gp import TaskFunction
     from ptool.assessment.choice import chosen_values
     rng = np.random.default_rng(2)
-    train = random_ptools(30, rng)
-    X = train[list(VECTOR_NAMES)].to_numpy()
-    gp = TaskFunction(optimize=False).fit(X, 5.0 + X[:, 0] - X[:, 3])
+    gp = linear_task_function(rng)
     scans = random_ptools(12, rng).assign(cloud=["b_1"] * 5 + ["a_1"] * 7)
     chosen = chosen_values(scans, gp, "rolling_dough", 0, (0.0, 10.0))    # values well inside 0-10
     assert list(chosen.index) == ["a_1", "b_1"]
@@ -111,11 +115,8 @@ def test_chosen_value_is_each_tools_best_predicted_mean():
 
 def test_the_chain_rates_the_best_simulated_of_the_top_ranked_candidates(monkeypatch):
     from ptool.assessment import choice
-    from ptool.learning.gp import TaskFunction
     rng = np.random.default_rng(2)
-    train = random_ptools(30, rng)
-    X = train[list(VECTOR_NAMES)].to_numpy()
-    gp = TaskFunction(optimize=False).fit(X, 5.0 + X[:, 0] - X[:, 3])
+    gp = linear_task_function(rng)
     scans = random_ptools(6, rng).assign(cloud=["a_1"] * 3 + ["b_1"] * 3)
     simulated = pd.Series([1.0, 7.0, 9.0, np.nan, 2.0, 3.0], index=scans.index)  # 3: failed
 
@@ -815,11 +816,8 @@ def test_a_diverse_check_swaps_the_last_checked_for_the_best_ranked_other_kind()
 
 def test_a_diverse_chain_checks_the_best_ranked_open_part_of_an_all_closed_top(monkeypatch):
     from ptool.assessment import choice
-    from ptool.learning.gp import TaskFunction
     rng = np.random.default_rng(4)
-    train = random_ptools(30, rng)
-    X = train[list(VECTOR_NAMES)].to_numpy()
-    gp = TaskFunction(optimize=False).fit(X, 5.0 + X[:, 0] - X[:, 3])
+    gp = linear_task_function(rng)
     scans = random_ptools(8, rng).assign(cloud=["a_1"] * 4 + ["b_1"] * 4)
     mean = gp.predict(scans[list(VECTOR_NAMES)].to_numpy())
     order = {tool: [i for i in np.argsort(-mean, kind="stable") if scans.cloud[i] == tool]
