@@ -37,17 +37,18 @@ def split_parser(doc: str):
     return parser
 
 
-def rate_split(args, inputs, **replaced) -> None:
+def rate_split(args, inputs, **replaced) -> pd.DataFrame:
     """Rate the folds of ``inputs`` as the validate stage does, with each function of
     `ptool.evaluation.validation` named in ``replaced`` (e.g. ``chain_calibration``,
-    ``fit_fold_gp``) replaced where one is given, and write the rows and `summary`'s table as
-    ``args`` (`split_parser`'s) say."""
+    ``fit_fold_gp``) replaced where one is given, write the rows and `summary`'s table as
+    ``args`` (`split_parser`'s) say, and return the rows."""
     with contextlib.ExitStack() as patches:
         for name, function in replaced.items():
             if function is not None:
                 patches.enter_context(mock.patch.object(validation, name, function))
         rows = rate_tables(inputs, inputs.candidate_tables(), args.work_dir, args.tasks)
     write_summary(rows, args, summary)
+    return rows
 
 
 def run_split(doc: str, **replaced) -> None:

@@ -55,10 +55,10 @@ def task_separation(rows: pd.DataFrame) -> pd.Series:
     `GROUPS`, the groups' sizes, and the chain's accuracy for true ratings 3 and 4; ``rows``
     are the validate stage's ratings (``truth``, ``ours`` and `VALUES`), a NaN value left out."""
     out = {}
+    valued = {value: rows[np.isfinite(rows[value])] for value in VALUES}
     for name, (high, low) in GROUPS.items():
         out[f"tools_{name}"] = f"{rows.truth.isin(high).sum()}/{rows.truth.isin(low).sum()}"
-        for value in VALUES:
-            finite = rows[np.isfinite(rows[value])]
+        for value, finite in valued.items():
             groups = [finite[value][finite.truth.isin(g)].to_numpy(float) for g in (high, low)]
             low_end, high_end = separation_interval(*groups)
             out[f"{value}_{name}"] = separation(*groups)

@@ -48,8 +48,9 @@ if __name__ == "__main__":
     parser.add_argument("--accuracy", type=Path, help="also write each rating's accuracy (csv)")
     args = parser.parse_args()
     thresholds_of = partial(recall_thresholds, min_recall=args.min_recall)
-    rate_split(args, fold_inputs(args.fold_seed), chain_calibration=calibration_with(thresholds_of))
-    accuracy = kind_accuracy(pd.read_parquet(args.out))
+    rows = rate_split(args, fold_inputs(args.fold_seed),
+                      chain_calibration=calibration_with(thresholds_of))
+    accuracy = kind_accuracy(rows)
     print(accuracy.to_string())
     if args.accuracy:
         accuracy.to_csv(args.accuracy)

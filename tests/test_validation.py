@@ -801,17 +801,16 @@ def test_a_diverse_check_swaps_the_last_checked_for_the_best_ranked_other_kind()
     ranked = pd.DataFrame({"cloud": list("aaaaabbbcc"), "order": np.arange(-10.0, 0.0),
                            "action_kind": [closed] * 3 + [open_] * 2
                            + [closed, open_, closed] + [open_] * 2})
-    top = ranked.groupby("cloud").head(2)
     # a: both closed, its best open part (row 3, not 4) replaces its second (row 1);
     # b: both kinds already; c: no other kind to try
-    assert kind_diverse(ranked, top, 2).index.tolist() == [0, 3, 5, 6, 8, 9]
+    assert kind_diverse(ranked, 2).index.tolist() == [0, 3, 5, 6, 8, 9]
     # k = 3: a's third, not its second, gives way; b's three hold both kinds
-    top = ranked.groupby("cloud").head(3)
-    assert kind_diverse(ranked, top, 3).index.tolist() == [0, 1, 3, 5, 6, 7, 8, 9]
-    one = ranked.groupby("cloud").head(1)
-    assert kind_diverse(ranked, one, 1).index.tolist() == [0, 5, 8]   # one check: kept
+    assert kind_diverse(ranked, 3).index.tolist() == [0, 1, 3, 5, 6, 7, 8, 9]
+    assert kind_diverse(ranked, 1).index.tolist() == [0, 5, 8]   # one check: kept
+    every_closed = ranked.assign(action_kind=closed)             # no other kind anywhere
+    assert kind_diverse(every_closed, 2).index.tolist() == [0, 1, 5, 6, 8, 9]
     with pytest.raises(PtoolError, match="action kind"):
-        kind_diverse(ranked.assign(action_kind=None), top, 3)
+        kind_diverse(ranked.assign(action_kind=None), 3)
 
 
 def test_a_diverse_chain_checks_the_best_ranked_open_part_of_an_all_closed_top(monkeypatch):

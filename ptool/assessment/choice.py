@@ -129,12 +129,12 @@ def cached_checks(table: pd.DataFrame, task: str, floor: float, seed: int, worke
                         index=table.index)
 
 
-def kind_diverse(ranked: pd.DataFrame, top: pd.DataFrame, k: int) -> pd.DataFrame:
-    """The candidates to check: ``top`` (each cloud's first ``k`` rows of ``ranked``; both hold
-    ``cloud``, ``order``, the rank key, lowest first, and ``action_kind``; ``ranked`` sorted by
-    cloud and order) with, for each cloud whose ``k`` rows share one action kind, the last
-    replaced by the cloud's best-ranked row of another kind, when it has one and ``k`` >= 2.
-    Returns ``top``'s columns, sorted by cloud and order."""
+def kind_diverse(ranked: pd.DataFrame, k: int) -> pd.DataFrame:
+    """The candidates to check: each cloud's first ``k`` rows of ``ranked`` (sorted by
+    ``cloud`` and ``order``, the rank key, lowest first; with ``action_kind``), where those
+    rows share one action kind, the last replaced by the cloud's best-ranked row of another
+    kind, when it has one and ``k`` >= 2. Returns rows of ``ranked``, sorted as it is."""
+    top = ranked.groupby("cloud").head(k)
     if k < 2:
         return top
     if ranked.action_kind.isna().any():
@@ -142,7 +142,7 @@ def kind_diverse(ranked: pd.DataFrame, top: pd.DataFrame, k: int) -> pd.DataFram
     kind = top.groupby("cloud").action_kind
     uniform = kind.nunique() == 1
     other = ranked[ranked.action_kind != ranked.cloud.map(kind.first())]
-    swap_in = other[other.cloud.map(uniform)].groupby("cloud").head(1)
+    swap_in = other[other.cloud.map(uniform).astype(bool)].groupby("cloud").head(1)
     last = top.groupby("cloud").tail(1)
     swap_out = last[last.cloud.isin(swap_in.cloud)]
     return pd.concat([top.drop(swap_out.index), swap_in]).sort_values(["cloud", "order"],
@@ -172,10 +172,8 @@ def chosen_values(scans: pd.DataFrame, gp: TaskFunction, task: str, k: int,
     mean = gp.predict(X)
     ranked = scans[["cloud"]].assign(predicted=np.clip(mean, *value_range), order=-mean)
     ranked = ranked.sort_values(["cloud", "order"], kind="stable")
-    top = ranked.groupby("cloud").head(max(k, 1))
-    if diverse:
-        top = kind_diverse(ranked.assign(action_kind=scans.action_kind), top.assign(
-            action_kind=scans.action_kind), k)[ranked.columns]
+    top = (kind_diverse(ranked.assign(action_kind=scans.action_kind), max(k, 1)) if diverse
+           else ranked.groupby("cloud").head(max(k, 1)))
     if checked_count(k):
         checks = cached_checks(scans.loc[top.index], task, value_range[0], seed, workers,
                                {} if checked is None else checked)
