@@ -138,6 +138,23 @@ def test_batch_matches_simulate_and_keeps_labels(tmp_path):
     assert list(again.index) == ["hammer"] and "value_1" not in again.columns
 
 
+def test_batch_refuses_chunks_without_a_manifest(tmp_path):
+    """A chunk folder restored without its manifest (DVC ignores manifests) may be another
+    run's: refused, or restarted."""
+    simulate_many([HAMMER], "hammering_nail", trials=1, out_dir=tmp_path, scheduler="sync",
+                  progress=False)
+    chunk = tmp_path / "chunk_00000.parquet"
+    stale = pd.read_parquet(chunk).assign(value=-1.0)
+    stale.to_parquet(chunk)
+    (tmp_path / "manifest.json").unlink()
+    with pytest.raises(PtoolError, match="no manifest"):
+        simulate_many([HAMMER], "hammering_nail", trials=1, out_dir=tmp_path, scheduler="sync")
+    again = simulate_many([HAMMER], "hammering_nail", trials=1, out_dir=tmp_path,
+                          scheduler="sync", progress=False, on_mismatch="restart")
+    assert again["value"].iloc[0] == simulate(HAMMER, "hammering_nail", trials=1).value
+    assert (tmp_path / "manifest.json").exists()
+
+
 def test_ptool_object_same_as_its_vector():
     from ptool.geometry.ptool import PTool
 

@@ -6,7 +6,9 @@ a Dask worker (one fresh PyBullet client per run) and written by the driver to
 finishes.  Rerunning with the same inputs skips every chunk already on disk, so a run killed
 halfway resumes without redoing or losing finished work.  ``out_dir/manifest.json`` records what
 the chunks belong to (task, trials, seed, chunk size, a digest of the p-tools and of the
-simulation code); a different run pointed at the same folder is refused, or restarted.
+simulation code); a different run pointed at the same folder is refused, or restarted, and so
+are chunks with no manifest. DVC leaves the manifests out of the folders' hashes (`.dvcignore`):
+they fingerprint the code, which an output-neutral edit changes and `dvc commit` then records.
 
 Every p-tool of a batch uses the same ``seed`` (trial t seeded from (seed, t)), exactly as
 ``simulate(p, task, seed)``: the result of a p-tool never depends on its neighbours, its chunk or
@@ -206,8 +208,9 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     on_invalid : "raise" refuses a batch holding a malformed or out-of-range p-tool
         (PtoolError, before anything runs); "fail" records such p-tools as failed.
     on_mismatch : what to do when ``out_dir`` holds chunks of a different run (other p-tools,
-        task, trials, seed or chunk size): "raise" (PtoolError) or "restart" (delete those
-        chunks and start afresh; for pipeline stages whose inputs changed).
+        task, trials, seed, chunk size or simulation code) or chunks with no manifest (a folder
+        DVC restored): "raise" (PtoolError) or "restart" (delete those chunks and start afresh;
+        for pipeline stages whose inputs changed).
 
     Returns
     -------
@@ -241,14 +244,15 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     if on_mismatch not in ("raise", "restart"):
         raise PtoolError("on_mismatch must be 'raise' or 'restart'")
     mpath = out / "manifest.json"
-    if mpath.exists() and json.loads(mpath.read_text()).get("digest") != digest:
+    unknown = not mpath.exists() and any(out.glob("chunk_*.parquet"))  # e.g. a dvc checkout
+    if unknown or (mpath.exists() and json.loads(mpath.read_text()).get("digest") != digest):
         if on_mismatch == "raise":
             raise PtoolError(f"{out} holds chunks of a different run (other p-tools, task, trials, "
-                             "seed, chunk size or simulation code); use another out_dir or "
-                             "delete that folder")
+                             "seed, chunk size or simulation code) or with no manifest; use "
+                             "another out_dir or delete that folder")
         for old in out.glob("chunk_*.parquet"):
             old.unlink()
-        mpath.unlink()
+        mpath.unlink(missing_ok=True)
     if not mpath.exists():
         with atomic_write(mpath) as tmp:
             tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
