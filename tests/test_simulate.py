@@ -144,15 +144,28 @@ def test_batch_refuses_chunks_without_a_manifest(tmp_path):
     simulate_many([HAMMER], "hammering_nail", trials=1, out_dir=tmp_path, scheduler="sync",
                   progress=False)
     chunk = tmp_path / "chunk_00000.parquet"
-    stale = pd.read_parquet(chunk).assign(value=-1.0)
-    stale.to_parquet(chunk)
+    pd.read_parquet(chunk).assign(value=-1.0).to_parquet(chunk)
     (tmp_path / "manifest.json").unlink()
     with pytest.raises(PtoolError, match="no manifest"):
         simulate_many([HAMMER], "hammering_nail", trials=1, out_dir=tmp_path, scheduler="sync")
     again = simulate_many([HAMMER], "hammering_nail", trials=1, out_dir=tmp_path,
                           scheduler="sync", progress=False, on_mismatch="restart")
-    assert again["value"].iloc[0] == simulate(HAMMER, "hammering_nail", trials=1).value
-    assert (tmp_path / "manifest.json").exists()
+    np.testing.assert_allclose(again["value"], [simulate(HAMMER, "hammering_nail", trials=1).value])
+
+
+def test_batch_runs_again_a_chunk_its_manifest_does_not_vouch_for(tmp_path):
+    """A chunk that is not the one the manifest recorded (another checkout's, left beside a
+    manifest DVC does not track) is simulated again; the others are kept."""
+    simulate_many([HAMMER, STICK], "hammering_nail", trials=1, out_dir=tmp_path, chunk_size=1,
+                  scheduler="sync", progress=False)
+    first, second = tmp_path / "chunk_00000.parquet", tmp_path / "chunk_00001.parquet"
+    pd.read_parquet(first).assign(value=-1.0).to_parquet(first)
+    kept = second.stat().st_mtime_ns
+    df = simulate_many([HAMMER, STICK], "hammering_nail", trials=1, out_dir=tmp_path,
+                       chunk_size=1, scheduler="sync", progress=False)
+    np.testing.assert_allclose(df["value"].iloc[0],
+                               simulate(HAMMER, "hammering_nail", trials=1).value)
+    assert second.stat().st_mtime_ns == kept
 
 
 def test_ptool_object_same_as_its_vector():

@@ -6,8 +6,9 @@ a Dask worker (one fresh PyBullet client per run) and written by the driver to
 finishes.  Rerunning with the same inputs skips every chunk already on disk, so a run killed
 halfway resumes without redoing or losing finished work.  ``out_dir/manifest.json`` records what
 the chunks belong to (task, trials, seed, chunk size, a digest of the p-tools and of the
-simulation code); a different run pointed at the same folder is refused, or restarted, and so
-are chunks with no manifest. DVC leaves the manifests out of the folders' hashes (`.dvcignore`):
+simulation code) and the sha256 of each chunk written; a different run pointed at the same
+folder is refused, or restarted, and so are chunks with no manifest; a chunk the manifest does
+not vouch for is run again. DVC leaves the manifests out of the folders' hashes (`.dvcignore`):
 they fingerprint the code, which an output-neutral edit changes and `dvc commit` then records.
 
 Every p-tool of a batch uses the same ``seed`` (trial t seeded from (seed, t)), exactly as
@@ -153,6 +154,43 @@ def _write_atomic(df: pd.DataFrame, path: Path) -> None:
         df.to_parquet(tmp, index=False)
 
 
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _write_manifest(path: Path, manifest: dict) -> None:
+    with atomic_write(path) as tmp:
+        tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+
+
+def _vouched_chunks(out: Path, manifest: dict, on_mismatch: str) -> dict:
+    """The chunks of ``out`` that its manifest vouches for (file name -> sha256), after
+    refusing (``on_mismatch="raise"``, PtoolError) or deleting (``"restart"``) chunks of a run
+    whose ``manifest["digest"]`` differs or with no manifest; writes ``manifest`` where there is
+    none. A chunk on disk that is not vouched for (a run killed between writing it and the
+    manifest, a chunk another checkout left) is run again."""
+    path = out / "manifest.json"
+    chunks = sorted(out.glob("chunk_*.parquet"))
+    old = json.loads(path.read_text()) if path.exists() else None
+    if old is None and chunks:
+        why = "chunk files but no manifest.json (as a folder DVC restores has: .dvcignore)"
+    elif old is not None and old.get("digest") != manifest["digest"]:
+        why = ("chunks of a different run (other p-tools, task, trials, seed, chunk size or "
+               "simulation code)")
+    else:
+        why = ""
+    if why and on_mismatch == "raise":
+        raise PtoolError(f"{out} holds {why}; use another out_dir or delete that folder")
+    if why:
+        print(f"{out}: deleting {len(chunks)} chunk(s), {why}", file=sys.stderr)
+        for chunk in chunks:
+            chunk.unlink()
+    if why or old is None:
+        old = {**manifest, "chunks": {}}
+        _write_manifest(path, old)
+    return dict(old.get("chunks", {}))
+
+
 def simulation_sources(task: str) -> list[Path]:
     """The source files a run of ``task`` depends on: this module, the task's world and every
     ptool module they import, directly or not (the physics, the p-tool geometry, the task
@@ -244,18 +282,7 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     if on_mismatch not in ("raise", "restart"):
         raise PtoolError("on_mismatch must be 'raise' or 'restart'")
     mpath = out / "manifest.json"
-    unknown = not mpath.exists() and any(out.glob("chunk_*.parquet"))  # e.g. a dvc checkout
-    if unknown or (mpath.exists() and json.loads(mpath.read_text()).get("digest") != digest):
-        if on_mismatch == "raise":
-            raise PtoolError(f"{out} holds chunks of a different run (other p-tools, task, trials, "
-                             "seed, chunk size or simulation code) or with no manifest; use "
-                             "another out_dir or delete that folder")
-        for old in out.glob("chunk_*.parquet"):
-            old.unlink()
-        mpath.unlink(missing_ok=True)
-    if not mpath.exists():
-        with atomic_write(mpath) as tmp:
-            tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+    vouched = _vouched_chunks(out, manifest, on_mismatch)
 
     n_chunks = (len(table) + chunk_size - 1) // chunk_size
     paths = [out / f"chunk_{k:05d}.parquet" for k in range(n_chunks)]
@@ -267,7 +294,8 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
         s = slice(k * chunk_size, min((k + 1) * chunk_size, len(table)))
         return [(labels[i], vec[i], gk[i], ak[i]) for i in range(len(table))[s]]
 
-    todo = [k for k in range(n_chunks) if not paths[k].exists()]
+    todo = [k for k in range(n_chunks)
+            if not paths[k].exists() or vouched.get(paths[k].name) != _sha256(paths[k])]
     if progress:
         from ptool.progress import progress as _bar
 
@@ -283,6 +311,8 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     def finish(k, recs, pk, cpu_s):
         nonlocal peak, cpu
         _write_atomic(pd.DataFrame(recs), paths[k])
+        vouched[paths[k].name] = _sha256(paths[k])
+        _write_manifest(mpath, {**manifest, "chunks": vouched})
         peak = pk if not np.isfinite(peak) else max(peak, pk)
         cpu += cpu_s
         bar.update(len(recs))
