@@ -1,4 +1,5 @@
 """simulate_many on a local Dask cluster of 2 workers: interrupted, then resumed."""
+import json
 import os
 import signal
 import subprocess
@@ -45,6 +46,12 @@ def _start(script: Path, out: Path) -> subprocess.Popen:
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
 
 
+def vouched(out: Path) -> list[str]:
+    """The chunks the manifest in ``out`` vouches for (none before it exists)."""
+    path = out / "manifest.json"
+    return sorted(json.loads(path.read_text())["chunks"]) if path.exists() else []
+
+
 def test_interrupted_batch_resumes_without_redoing_chunks(tmp_path):
     script = tmp_path / "job.py"
     script.write_text(JOB)
@@ -52,11 +59,11 @@ def test_interrupted_batch_resumes_without_redoing_chunks(tmp_path):
     n_chunks = N_PTOOLS // CHUNK
     proc = _start(script, out)
     deadline = time.time() + 120
-    while time.time() < deadline and not list(out.glob("chunk_*.parquet")):
+    while time.time() < deadline and not vouched(out):
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGKILL)  # the job and its Dask workers, all at once
     proc.wait()
-    done = sorted(out.glob("chunk_*.parquet"))
+    done = [out / name for name in vouched(out)]  # a chunk written but not vouched for reruns
     assert 1 <= len(done) < n_chunks, "the job should have been killed halfway"
     before = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in done}
 

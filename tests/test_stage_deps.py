@@ -67,20 +67,20 @@ def test_a_change_to_the_validation_reaches_the_validate_stage_alone():
 
 
 def test_dvc_hashes_chunks_and_not_their_manifests():
-    """`.dvcignore` leaves the chunk folders' manifests (which fingerprint the code) out of the
-    simulate and learning stages' output hashes, and keeps every chunk and table in them; the
-    folders are those params.yaml names."""
-    import pathspec
+    """`.dvcignore`, read by DVC itself, leaves the chunk folders' manifests (which fingerprint
+    the code) out of the simulate and learning stages' output hashes and keeps every chunk and
+    table in them; the folders are those params.yaml names."""
+    from dvc.repo import Repo
 
     from ptool.pipeline.params import load_params
 
-    ignored = pathspec.GitIgnoreSpec.from_lines((ROOT / ".dvcignore").read_text().splitlines())
+    ignored = Repo(str(ROOT)).dvcignore.is_ignored_file
     sim = load_params("simulate", ROOT / "params.yaml").out_dir
     learning = load_params("learning", ROOT / "params.yaml").out_dir
     folders = [f"{sim}/hammering_nail", f"{learning}/rolling_dough/first",
                f"{learning}/rolling_dough/balanced"]
-    assert all(ignored.match_file(f"{folder}/manifest.json") for folder in folders)
+    assert all(ignored(str(ROOT / folder / "manifest.json")) for folder in folders)
     kept = [f"{folder}/chunk_00000.parquet" for folder in folders] + [
         f"{sim}/hammering_nail.parquet", f"{learning}/rolling_dough/checks.parquet",
         f"{learning}/rolling_dough/balanced.parquet", "data/raw/manifest.csv"]
-    assert not any(ignored.match_file(path) for path in kept)
+    assert not any(ignored(str(ROOT / path)) for path in kept)

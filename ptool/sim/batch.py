@@ -3,13 +3,12 @@
 ``simulate_many`` splits the p-tools into chunks of ``chunk_size``; each chunk is simulated on
 a Dask worker (one fresh PyBullet client per run) and written by the driver to
 ``out_dir/chunk_NNNNN.parquet`` atomically (temporary file, then ``os.replace``) as soon as it
-finishes.  Rerunning with the same inputs skips every chunk already on disk, so a run killed
+finishes.  Rerunning with the same inputs skips every chunk already done, so a run killed
 halfway resumes without redoing or losing finished work.  ``out_dir/manifest.json`` records what
 the chunks belong to (task, trials, seed, chunk size, a digest of the p-tools and of the
-simulation code) and the sha256 of each chunk written; a different run pointed at the same
+simulation code) and the sha256 of each chunk once written; a different run pointed at the same
 folder is refused, or restarted, and so are chunks with no manifest; a chunk the manifest does
-not vouch for is run again. DVC leaves the manifests out of the folders' hashes (`.dvcignore`):
-they fingerprint the code, which an output-neutral edit changes and `dvc commit` then records.
+not vouch for is run again. DVC does not hash the manifest (`.dvcignore`).
 
 Every p-tool of a batch uses the same ``seed`` (trial t seeded from (seed, t)), exactly as
 ``simulate(p, task, seed)``: the result of a p-tool never depends on its neighbours, its chunk or
@@ -158,37 +157,33 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _write_manifest(path: Path, manifest: dict) -> None:
+def _write_manifest(path: Path, manifest: dict, chunks: dict) -> None:
+    """``manifest`` with the ``chunks`` it vouches for (file name -> sha256), written atomically."""
     with atomic_write(path) as tmp:
-        tmp.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+        tmp.write_text(json.dumps({**manifest, "chunks": chunks}, indent=1, sort_keys=True) + "\n")
 
 
-def _vouched_chunks(out: Path, manifest: dict, on_mismatch: str) -> dict:
-    """The chunks of ``out`` that its manifest vouches for (file name -> sha256), after
-    refusing (``on_mismatch="raise"``, PtoolError) or deleting (``"restart"``) chunks of a run
-    whose ``manifest["digest"]`` differs or with no manifest; writes ``manifest`` where there is
-    none. A chunk on disk that is not vouched for (a run killed between writing it and the
-    manifest, a chunk another checkout left) is run again."""
-    path = out / "manifest.json"
-    chunks = sorted(out.glob("chunk_*.parquet"))
+def _vouched_chunks(path: Path, manifest: dict, on_mismatch: str) -> dict:
+    """The chunks the manifest at ``path`` vouches for (file name -> sha256) when it is this
+    run's (``manifest["digest"]``); otherwise a fresh manifest is written and {} returned, the
+    chunks beside it (another run's, or with no manifest) first refused (``on_mismatch="raise"``,
+    PtoolError) or deleted (``"restart"``)."""
+    chunks = sorted(path.parent.glob("chunk_*.parquet"))
     old = json.loads(path.read_text()) if path.exists() else None
-    if old is None and chunks:
-        why = "chunk files but no manifest.json (as a folder DVC restores has: .dvcignore)"
-    elif old is not None and old.get("digest") != manifest["digest"]:
-        why = ("chunks of a different run (other p-tools, task, trials, seed, chunk size or "
-               "simulation code)")
-    else:
-        why = ""
-    if why and on_mismatch == "raise":
-        raise PtoolError(f"{out} holds {why}; use another out_dir or delete that folder")
-    if why:
-        print(f"{out}: deleting {len(chunks)} chunk(s), {why}", file=sys.stderr)
+    if old is not None and old.get("digest") == manifest["digest"]:
+        return dict(old.get("chunks", {}))
+    if chunks:
+        why = ("chunk files but no manifest.json (a folder DVC restored has none)" if old is None
+               else "chunks of a different run (other p-tools, task, trials, seed, chunk size "
+                    "or simulation code)")
+        if on_mismatch == "raise":
+            raise PtoolError(f"{path.parent} holds {why}; use another out_dir or delete that "
+                             "folder")
+        print(f"{path.parent}: deleting {len(chunks)} chunk(s), {why}", file=sys.stderr)
         for chunk in chunks:
             chunk.unlink()
-    if why or old is None:
-        old = {**manifest, "chunks": {}}
-        _write_manifest(path, old)
-    return dict(old.get("chunks", {}))
+    _write_manifest(path, manifest, {})
+    return {}
 
 
 def simulation_sources(task: str) -> list[Path]:
@@ -282,7 +277,7 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
     if on_mismatch not in ("raise", "restart"):
         raise PtoolError("on_mismatch must be 'raise' or 'restart'")
     mpath = out / "manifest.json"
-    vouched = _vouched_chunks(out, manifest, on_mismatch)
+    vouched = _vouched_chunks(mpath, manifest, on_mismatch)
 
     n_chunks = (len(table) + chunk_size - 1) // chunk_size
     paths = [out / f"chunk_{k:05d}.parquet" for k in range(n_chunks)]
@@ -312,7 +307,7 @@ def simulate_many(ptools, task: str, trials: int = DEFAULT_TRIALS, out_dir=None,
         nonlocal peak, cpu
         _write_atomic(pd.DataFrame(recs), paths[k])
         vouched[paths[k].name] = _sha256(paths[k])
-        _write_manifest(mpath, {**manifest, "chunks": vouched})
+        _write_manifest(mpath, manifest, vouched)
         peak = pk if not np.isfinite(peak) else max(peak, pk)
         cpu += cpu_s
         bar.update(len(recs))
