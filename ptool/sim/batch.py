@@ -37,7 +37,7 @@ from ptool.cpu import active_kernels
 from ptool.errors import PtoolError
 from ptool.geometry.ptool import VECTOR_NAMES, PTool, validate_vector
 from ptool.geometry.superquadric import KINDS
-from ptool.io import atomic_write
+from ptool.io import atomic_write, write_text
 from ptool.sim.run import DEFAULT_TRIALS, simulate_run
 from ptool.sources import module_sources
 from ptool.tasks import REGISTRY, check_task, get_task
@@ -159,8 +159,7 @@ def _sha256(path: Path) -> str:
 
 def _write_manifest(path: Path, manifest: dict, chunks: dict) -> None:
     """``manifest`` with the ``chunks`` it vouches for (file name -> sha256), written atomically."""
-    with atomic_write(path) as tmp:
-        tmp.write_text(json.dumps({**manifest, "chunks": chunks}, indent=1, sort_keys=True) + "\n")
+    write_text(path, json.dumps({**manifest, "chunks": chunks}, indent=1, sort_keys=True) + "\n")
 
 
 def _vouched_chunks(path: Path, manifest: dict, on_mismatch: str) -> dict:
